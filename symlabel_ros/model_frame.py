@@ -1,0 +1,60 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The heading-aligned model frame and its exact inverse.
+
+The network sees every person in a frame anchored at the ground projection of the last
+observed pelvis, turned about z so that the person faces +x. Forecasts go back to the
+caller's frame with the inverse, so global translation is kept.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from symlabel_ros.skeleton import JOINT_INDEX
+
+_HIPS = (JOINT_INDEX['l_hip'], JOINT_INDEX['r_hip'])
+_SHOULDERS = (JOINT_INDEX['l_shoulder'], JOINT_INDEX['r_shoulder'])
+_PELVIS = JOINT_INDEX['pelvis']
+
+
+@dataclass
+class ModelFrame:
+    """Per-person origin [P, 3] (z = 0) and heading yaw [P] in the world frame."""
+
+    origin: np.ndarray
+    yaw: np.ndarray
+
+    @classmethod
+    def from_pose(cls, pose: np.ndarray) -> 'ModelFrame':
+        """The frame of [P, 17, 3] poses (usually the last observed one)."""
+        pose = np.asarray(pose, dtype=float)
+        left = (pose[:, _HIPS[0]] - pose[:, _HIPS[1]]
+                + pose[:, _SHOULDERS[0]] - pose[:, _SHOULDERS[1]])
+        # Facing direction = left turned by -90 degrees about z.
+        yaw = np.arctan2(-left[:, 0], left[:, 1])
+        origin = pose[:, _PELVIS].copy()
+        origin[:, 2] = 0.0
+        return cls(origin, yaw)
+
+    def _rotation(self, sign: float) -> np.ndarray:
+        c, s = np.cos(self.yaw), np.sin(sign * self.yaw)
+        rot = np.zeros((len(self.yaw), 3, 3))
+        rot[:, 0, 0], rot[:, 0, 1] = c, -s
+        rot[:, 1, 0], rot[:, 1, 1] = s, c
+        rot[:, 2, 2] = 1.0
+        return rot
+
+    def to_model(self, joints: np.ndarray) -> np.ndarray:
+        """World joints [P, ..., 3] to the model frame."""
+        rot = self._rotation(-1.0)
+        shape = joints.shape
+        flat = joints.reshape(shape[0], -1, 3) - self.origin[:, None]
+        return np.einsum('pij,pnj->pni', rot, flat).reshape(shape)
+
+    def to_world(self, joints: np.ndarray) -> np.ndarray:
+        """Model-frame joints [P, ..., 3] back to the world frame."""
+        rot = self._rotation(1.0)
+        shape = joints.shape
+        flat = np.einsum('pij,pnj->pni', rot, joints.reshape(shape[0], -1, 3))
+        return (flat + self.origin[:, None]).reshape(shape)
