@@ -1,0 +1,25 @@
+# The ablation without labels (symlabel_ros/models/no_labels.pt), trained the same way.
+# Fields are those of symlabel_ros.training.TrainConfig; flags override them.
+data: ../shared/data/cmu_mocap
+output: symlabel_ros/models/no_labels.pt
+checkpoint: checkpoints/no_labels.pt
+label_scheme: kinematic
+use_labels: false   # the ablation: f_G without labels
+history: 50          # observed frames t (1 s at 50 Hz)
+future: 50           # forecast frames trained on (1 s)
+warmup: 24           # w
+batch_size: 64       # the paper uses 16; 64 trains faster per sample on 2 CPU cores
+adam_epochs: 26
+sgd_epochs: 3
+steps_per_epoch: 150
+adam_lr: 0.0005
+sgd_lr: 0.0001
+speeds: [0.85, 1.0, 1.15]
+mirror: true
+yaw_jitter_deg: 10.0
+seed: 0
+threads: 1
+tcn_channels: 64
+forecaster_hidden: 128
+label_encoder_hidden: 64
+pose_encoder_hidden: 256

@@ -1,0 +1,171 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The streaming seam: a person's 50 Hz history in, future joints and labels out.
+
+The node, the rosbag analysis, the benchmarks and the evaluation all forecast through
+``Predictor``. It moves each person into the heading-aligned model frame, runs the
+network end to end, and moves the forecast back into the caller's frame.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import torch
+
+from symlabel_ros import labels as label_schemes
+from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros.network import NetConfig, SymLabelNet
+from symlabel_ros.resample import DT, RATE_HZ
+from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+
+MODEL_FORMAT = 'symlabel_ros.model/1'
+BUNDLED_MODEL = Path(__file__).resolve().parent / 'models' / 'default.pt'
+MODEL_FRAME = ('heading-aligned: origin at the ground projection of the last observed '
+               'pelvis, +x the facing direction, z up')
+
+
+class ModelFileError(RuntimeError):
+    """A model file that is missing, unreadable or made for something else."""
+
+
+@dataclass
+class Forecast:
+    """Future poses [P, H, 17, 3] in the caller's frame, labels [P, H] and more."""
+
+    poses: np.ndarray
+    labels: np.ndarray
+    label_probs: np.ndarray
+    observed_labels: np.ndarray
+    observed_label_probs: np.ndarray
+    times: np.ndarray
+
+
+def _to_storable(value):
+    """numpy arrays become tensors (or lists of str) for torch.load(weights_only=True)."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in 'US':
+            return value.tolist()
+        return torch.from_numpy(np.ascontiguousarray(value))
+    if isinstance(value, dict):
+        return {k: _to_storable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_to_storable(v) for v in value]
+    return value
+
+
+def _from_storable(value):
+    if isinstance(value, torch.Tensor):
+        return value.numpy()
+    if isinstance(value, dict):
+        return {k: _from_storable(v) for k, v in value.items()}
+    return value
+
+
+def save_model(path, net: SymLabelNet, scheme, history_frames: int, warmup: int,
+               training: dict) -> None:
+    """Write a model file: weights, label vocabulary, skeleton and frame conventions."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    torch.save({
+        'format': MODEL_FORMAT,
+        'net_config': net.cfg.to_dict(),
+        'state_dict': net.state_dict(),
+        'label_scheme': _to_storable(scheme.state_dict()),
+        'label_names': list(scheme.label_names),
+        'history_frames': history_frames,
+        'default_warmup': warmup,
+        'rate_hz': RATE_HZ,
+        'joint_names': list(JOINT_NAMES),
+        'units': 'metres, REP 103 axes (x forward, y left, z up)',
+        'model_frame': MODEL_FRAME,
+        'training': _to_storable(training),
+    }, path)
+
+
+def _read_model_file(path: Path) -> dict:
+    if not path.is_file():
+        raise ModelFileError(f'model file not found: {path}')
+    try:
+        data = torch.load(path, map_location='cpu', weights_only=True)
+    except Exception as error:  # torch raises many kinds for a bad file
+        raise ModelFileError(f'cannot read model file {path}: {error}') from None
+    if not isinstance(data, dict) or data.get('format') != MODEL_FORMAT:
+        raise ModelFileError(f'{path} is not a {MODEL_FORMAT} model file')
+    if list(data['joint_names']) != list(JOINT_NAMES) or data['rate_hz'] != RATE_HZ:
+        raise ModelFileError(f'{path} was trained for another skeleton or frame rate')
+    return data
+
+
+class Predictor:
+    """Forecasts future joints and labels for a batch of persons."""
+
+    def __init__(self, net: SymLabelNet, meta: dict, device: str = 'cpu'):
+        self.net = net.to(device).eval()
+        self.device = device
+        self.meta = meta
+        self.history_frames = int(meta['history_frames'])
+        self.default_warmup = int(meta['default_warmup'])
+        self.label_names = tuple(meta['label_names'])
+        self.label_scheme = label_schemes.LabelScheme.from_state(
+            _from_storable(meta['label_scheme']))
+
+    @classmethod
+    def load(cls, path: Optional[str] = None, device: str = 'cpu') -> 'Predictor':
+        """Load a model file; None or '' loads the bundled weights."""
+        path = Path(path) if path else BUNDLED_MODEL
+        data = _read_model_file(path)
+        try:
+            net = SymLabelNet(NetConfig(**data['net_config']))
+            net.load_state_dict(data['state_dict'])
+        except (TypeError, RuntimeError, KeyError) as error:
+            raise ModelFileError(f'{path} does not match this version\'s network: '
+                                 f'{error}') from None
+        if device != 'cpu' and not torch.cuda.is_available():
+            raise ModelFileError(f'device {device!r} requested but CUDA is not available')
+        return cls(net, data, device)
+
+    @property
+    def training_info(self) -> dict:
+        return _from_storable(self.meta.get('training', {}))
+
+    def check_history(self, history: np.ndarray) -> np.ndarray:
+        """The latest history_frames of a valid [P, F, 17, 3] history."""
+        history = np.asarray(history, dtype=float)
+        if history.ndim != 4 or history.shape[2:] != (NUM_JOINTS, 3):
+            raise ValueError(f'history must be [persons, frames, {NUM_JOINTS}, 3], '
+                             f'got shape {history.shape}')
+        if history.shape[1] < self.history_frames:
+            raise ValueError(f'history too short: the model needs {self.history_frames} '
+                             f'frames ({self.history_frames * DT:.2f} s at 50 Hz), '
+                             f'got {history.shape[1]}')
+        history = history[:, -self.history_frames:]
+        if not np.isfinite(history).all():
+            raise ValueError('history contains NaN or infinite joints')
+        return history
+
+    def forecast(self, history: np.ndarray, horizon_frames: int,
+                 warmup: Optional[int] = None) -> Forecast:
+        """Forecast horizon_frames 50 Hz frames after the last observed one."""
+        history = self.check_history(history)
+        warmup = self.default_warmup if warmup is None else int(warmup)
+        if not 0 <= warmup < self.history_frames:
+            raise ValueError(f'warmup must be in 0..{self.history_frames - 1}, got {warmup}')
+        if horizon_frames < 1:
+            raise ValueError(f'horizon_frames must be at least 1, got {horizon_frames}')
+        persons = len(history)
+        frame = ModelFrame.from_pose(history[:, -1])
+        local = frame.to_model(history).reshape(persons, self.history_frames, -1)
+        poses = torch.from_numpy(local.astype(np.float32)).to(self.device)
+        future, observed_logits, future_logits = self.net.forecast(poses, horizon_frames,
+                                                                   warmup)
+        future = future.cpu().numpy().astype(float).reshape(persons, horizon_frames,
+                                                            NUM_JOINTS, 3)
+        observed_probs = torch.softmax(observed_logits, -1).cpu().numpy()
+        future_probs = torch.softmax(future_logits, -1).cpu().numpy()
+        return Forecast(poses=frame.to_world(future),
+                        labels=future_probs.argmax(-1),
+                        label_probs=future_probs,
+                        observed_labels=observed_probs.argmax(-1),
+                        observed_label_probs=observed_probs,
+                        times=np.arange(1, horizon_frames + 1) * DT)

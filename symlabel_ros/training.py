@@ -1,0 +1,282 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Training of the symbolic-label forecaster (``symlabel_train``).
+
+Adam then SGD, as in the paper; ground-truth one-hot labels are fed to f_F and f_G;
+left/right mirroring and time scaling multiply the little CMU data there is. Progress
+goes to stdout, a checkpoint is written every epoch, and ``--resume`` picks it up.
+"""
+
+import argparse
+from dataclasses import asdict, dataclass, field, fields
+import json
+from pathlib import Path
+import time
+from typing import List, Optional
+
+import numpy as np
+import torch
+
+from symlabel_ros import dataset, labels as label_schemes, skeleton
+from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
+from symlabel_ros.predictor import save_model
+from symlabel_ros.resample import RATE_HZ, resample
+
+
+@dataclass
+class TrainConfig:
+    """Everything a training run depends on; a YAML file or flags override it."""
+
+    data: str = '../shared/data/cmu_mocap'
+    output: str = 'symlabel_ros/models/default.pt'
+    checkpoint: str = 'checkpoints/last.pt'
+    label_scheme: str = 'kinematic'
+    clusters: int = 8
+    use_labels: bool = True
+    history: int = 50
+    future: int = 50
+    warmup: int = 24
+    batch_size: int = 64
+    adam_epochs: int = 24
+    sgd_epochs: int = 3
+    steps_per_epoch: int = 150
+    adam_lr: float = 5e-4
+    sgd_lr: float = 1e-4
+    speeds: List[float] = field(default_factory=lambda: [0.85, 1.0, 1.15])
+    mirror: bool = True
+    yaw_jitter_deg: float = 10.0
+    seed: int = 0
+    threads: int = 2
+    tcn_channels: int = 64
+    forecaster_hidden: int = 128
+    label_encoder_hidden: int = 64
+    pose_encoder_hidden: int = 256
+
+    @property
+    def epochs(self) -> int:
+        return self.adam_epochs + self.sgd_epochs
+
+    def net_config(self, num_labels: int) -> NetConfig:
+        return NetConfig(num_labels, self.tcn_channels, 5, self.forecaster_hidden,
+                         self.label_encoder_hidden, self.pose_encoder_hidden,
+                         self.use_labels)
+
+
+def time_scaled(joints: np.ndarray, speed: float) -> np.ndarray:
+    """The motion played ``speed`` times faster, resampled to 50 Hz."""
+    if speed == 1.0:
+        return joints
+    times = np.arange(len(joints)) / RATE_HZ / speed
+    return resample(times, joints, RATE_HZ, max_gap=np.inf)[0].joints
+
+
+def _labels_for(scheme, sequence, joints: np.ndarray) -> np.ndarray:
+    """Frame labels of an augmented copy: from its joints, or the file's labels stretched."""
+    if scheme.from_joints:
+        return scheme.label(joints)
+    ids = scheme.label_sequence(sequence)
+    return ids[np.round(np.linspace(0, len(ids) - 1, len(joints))).astype(int)]
+
+
+class WindowSampler:
+    """Random training windows from augmented copies of the sequences, with labels."""
+
+    def __init__(self, sequences, scheme, cfg: TrainConfig, rng: np.random.Generator):
+        self.length = cfg.history + cfg.future
+        self.cfg, self.rng = cfg, rng
+        self.clips, self.labels, actions = [], [], []
+        for seq in sequences:
+            for speed in cfg.speeds:
+                for mirrored in ([False, True] if cfg.mirror else [False]):
+                    joints = time_scaled(seq.joints, speed)
+                    joints = skeleton.mirror(joints) if mirrored else joints
+                    if len(joints) >= self.length:
+                        self.clips.append(joints.astype(np.float32))
+                        self.labels.append(_labels_for(scheme, seq, joints))
+                        actions.append(seq.action)
+        counts = np.array([len(c) - self.length + 1 for c in self.clips], dtype=float)
+        # Balance actions: weight each clip by sqrt(action windows) / action windows.
+        per_action = {a: counts[np.array(actions) == a].sum() for a in set(actions)}
+        weight = np.array([counts[i] / np.sqrt(per_action[a])
+                           for i, a in enumerate(actions)])
+        self.clip_weights = weight / weight.sum()
+        self.counts = counts.astype(int)
+
+    def batch(self):
+        """Model-frame windows [B, length, 51] (float32 tensor) and labels [B, length]."""
+        cfg = self.cfg
+        picks = self.rng.choice(len(self.clips), cfg.batch_size, p=self.clip_weights)
+        starts = [self.rng.integers(self.counts[i]) for i in picks]
+        joints = np.stack([self.clips[i][s:s + self.length] for i, s in zip(picks, starts)])
+        ids = np.stack([self.labels[i][s:s + self.length] for i, s in zip(picks, starts)])
+        frame = ModelFrame.from_pose(joints[:, cfg.history - 1])
+        frame.yaw += np.radians(self.rng.uniform(-1, 1, len(picks)) * cfg.yaw_jitter_deg)
+        local = frame.to_model(joints.astype(float)).reshape(len(picks), self.length, -1)
+        return torch.from_numpy(local.astype(np.float32)), torch.from_numpy(ids).long()
+
+
+def training_loss(net: SymLabelNet, poses, ids, cfg: TrainConfig):
+    """Sum of the three losses, with ground-truth one-hot labels fed in."""
+    t, w = cfg.history, cfg.warmup
+    onehot = net.onehot(ids)
+    generated = net.generator(poses[:, :t], onehot, cfg.future, w)
+    parts = {
+        'pose': pose_loss(generated, poses[:, t - w:]),
+        'f_L': label_loss(net.labeler(poses[:, :t]), ids[:, :t]),
+        'f_F': label_loss(net.forecaster.forward_teacher(poses[:, :t], onehot[:, :t],
+                                                         onehot[:, t:]), ids[:, t:]),
+    }
+    return sum(parts.values()), {k: v.item() for k, v in parts.items()}
+
+
+def validation_windows(sequences, scheme, cfg: TrainConfig):
+    """World-frame validation windows [N, t + future, 17, 3] at a stride of 10, labels."""
+    length = cfg.history + cfg.future
+    windows = dataset.strided_windows(sequences, length, 10)
+    ids = [scheme.label_sequence(s) for s in sequences]
+    labels = np.stack([ids[w.sequence][w.start:w.start + length] for w in windows])
+    return dataset.window_array(sequences, windows, length), labels
+
+
+@torch.no_grad()
+def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
+             cfg: TrainConfig) -> dict:
+    """End-to-end MPJPE (mm, world frame) at 1 s and over all frames, label accuracy."""
+    net.eval()
+    frame = ModelFrame.from_pose(joints[:, cfg.history - 1])
+    local = frame.to_model(joints).reshape(len(joints), joints.shape[1], -1)
+    poses = torch.from_numpy(local[:, :cfg.history].astype(np.float32))
+    pred, observed_logits, future_logits = net.forecast(poses, cfg.future, cfg.warmup)
+    world = frame.to_world(pred.numpy().astype(float).reshape(len(joints), cfg.future, 17, 3))
+    error = np.linalg.norm(world - joints[:, cfg.history:], axis=-1).mean(-1) * 1000
+    net.train()
+    return {
+        'mpjpe_1s_mm': float(error[:, -1].mean()),
+        'mpjpe_mean_mm': float(error.mean()),
+        'f_L_accuracy': float((observed_logits.argmax(-1).numpy()
+                               == truth[:, :cfg.history]).mean()),
+        'f_F_accuracy_1s': float((future_logits.argmax(-1).numpy()[:, -1]
+                                  == truth[:, -1]).mean()),
+    }
+
+
+def make_optimizer(net, cfg: TrainConfig, epoch: int):
+    if epoch < cfg.adam_epochs:
+        return torch.optim.Adam(net.parameters(), cfg.adam_lr)
+    return torch.optim.SGD(net.parameters(), cfg.sgd_lr, momentum=0.9)
+
+
+def train(cfg: TrainConfig, resume: bool = False) -> dict:
+    """Run the whole schedule; returns the final validation metrics."""
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(cfg.threads)
+    rng = np.random.default_rng(cfg.seed)
+    started = time.time()
+    train_seqs = dataset.load_cmu(cfg.data, 'train')
+    val_seqs = dataset.load_cmu(cfg.data, 'validation')
+    scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
+                                              k=cfg.clusters, seed=cfg.seed)
+    sampler = WindowSampler(train_seqs, scheme, cfg, rng)
+    val_joints, val_labels = validation_windows(val_seqs, scheme, cfg)
+    net = SymLabelNet(cfg.net_config(len(scheme.label_names)))
+    epoch, history, best = 0, [], None
+    optimizer = make_optimizer(net, cfg, 0)
+    checkpoint = Path(cfg.checkpoint)
+    if resume and checkpoint.exists():
+        state = torch.load(checkpoint, weights_only=False)
+        net.load_state_dict(state['net'])
+        epoch, history, best = state['epoch'], state['history'], state['best']
+        optimizer = make_optimizer(net, cfg, epoch)
+        if state['phase'] == ('adam' if epoch < cfg.adam_epochs else 'sgd'):
+            optimizer.load_state_dict(state['optimizer'])
+        rng = np.random.default_rng([cfg.seed, epoch])
+        sampler.rng = rng
+        print(f'resumed from {checkpoint} at epoch {epoch}', flush=True)
+    print(f'{len(sampler.clips)} training clips, {sum(sampler.counts)} windows, '
+          f'{len(val_joints)} validation windows, labels {scheme.label_names}', flush=True)
+    while epoch < cfg.epochs:
+        if epoch == cfg.adam_epochs:
+            optimizer = make_optimizer(net, cfg, epoch)
+        sums = {}
+        epoch_start = time.time()
+        for _ in range(cfg.steps_per_epoch):
+            loss, parts = training_loss(net, *sampler.batch(), cfg)
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
+            optimizer.step()
+            for k, v in parts.items():
+                sums[k] = sums.get(k, 0.0) + v / cfg.steps_per_epoch
+        epoch += 1
+        metrics = validate(net, val_joints, val_labels, cfg)
+        history.append({'epoch': epoch, **sums, **metrics,
+                        'seconds': time.time() - epoch_start})
+        phase = 'adam' if epoch <= cfg.adam_epochs else 'sgd'
+        print(f'epoch {epoch}/{cfg.epochs} {phase} '
+              + ' '.join(f'{k} {v:.4f}' for k, v in sums.items())
+              + f' | val 1s {metrics["mpjpe_1s_mm"]:.1f} mm mean {metrics["mpjpe_mean_mm"]:.1f}'
+              f' mm f_L {metrics["f_L_accuracy"]:.2f} f_F@1s {metrics["f_F_accuracy_1s"]:.2f}'
+              f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
+              flush=True)
+        if best is None or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']:
+            best = {'epoch': epoch, 'metrics': metrics,
+                    'net': {k: v.clone() for k, v in net.state_dict().items()}}
+            # A run cut short still leaves its best model behind.
+            save_model(cfg.output, net, scheme, cfg.history, cfg.warmup,
+                       _run_info(cfg, best, history))
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({'net': net.state_dict(), 'optimizer': optimizer.state_dict(),
+                    'epoch': epoch, 'phase': phase, 'history': history, 'best': best},
+                   checkpoint)
+    net.load_state_dict(best['net'])
+    save_model(cfg.output, net, scheme, cfg.history, cfg.warmup,
+               _run_info(cfg, best, history))
+    print(f'saved {cfg.output} (best epoch {best["epoch"]}: {best["metrics"]})', flush=True)
+    return best['metrics']
+
+
+def _run_info(cfg: TrainConfig, best: dict, history: list) -> dict:
+    """What the model file records of its training run."""
+    return {'config': asdict(cfg), 'best_epoch': best['epoch'],
+            'validation': best['metrics'], 'history': history,
+            'wall_time_s': sum(h['seconds'] for h in history)}
+
+
+def load_config(path: Optional[str], overrides: dict) -> TrainConfig:
+    """Defaults, then the YAML file, then command-line flags."""
+    values = {}
+    if path:
+        import yaml
+        values.update(yaml.safe_load(Path(path).read_text()) or {})
+    values.update({k: v for k, v in overrides.items() if v is not None})
+    known = {f.name for f in fields(TrainConfig)}
+    unknown = set(values) - known
+    if unknown:
+        raise SystemExit(f'unknown training settings: {", ".join(sorted(unknown))}')
+    return TrainConfig(**values)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description='Train the symbolic-label forecaster.')
+    parser.add_argument('--config', help='YAML file of TrainConfig fields')
+    parser.add_argument('--resume', action='store_true', help='continue from checkpoint')
+    for f in fields(TrainConfig):
+        if f.name == 'speeds':
+            parser.add_argument('--speeds', type=float, nargs='+')
+        elif f.type is bool or f.type == 'bool':
+            parser.add_argument(f'--{f.name.replace("_", "-")}', dest=f.name,
+                                type=lambda s: s.lower() in ('1', 'true', 'yes'))
+        else:
+            kind = {'int': int, 'float': float, 'str': str}.get(
+                f.type if isinstance(f.type, str) else f.type.__name__, str)
+            parser.add_argument(f'--{f.name.replace("_", "-")}', dest=f.name, type=kind)
+    args = vars(parser.parse_args(argv))
+    config, resume = args.pop('config'), args.pop('resume')
+    cfg = load_config(config, args)
+    print(json.dumps(asdict(cfg)), flush=True)
+    train(cfg, resume)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,88 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Shapes, causality, warm-up and losses of the networks."""
+
+import pytest
+import torch
+
+from symlabel_ros.network import (label_loss, LabelForecaster, NetConfig, pose_loss,
+                                  PoseGenerator, PoseLabeler, SymLabelNet)
+
+CFG = NetConfig(num_labels=5, tcn_channels=16, forecaster_hidden=24,
+                label_encoder_hidden=8, pose_encoder_hidden=16)
+
+
+def _poses(batch=3, frames=40):
+    return torch.randn(batch, frames, 51, generator=torch.Generator().manual_seed(0))
+
+
+def test_labeler_shapes_and_causality():
+    labeler = PoseLabeler(CFG)
+    poses = _poses()
+    logits = labeler(poses)
+    assert logits.shape == (3, 40, 5)
+    changed = poses.clone()
+    changed[:, 30:] += 1.0
+    # Frames before 30 never see frames from 30 on: a streaming labeler.
+    assert torch.allclose(labeler(changed)[:, :30], logits[:, :30])
+    assert not torch.allclose(labeler(changed)[:, 30:], logits[:, 30:])
+
+
+def test_receptive_field_is_about_65_frames():
+    labeler = PoseLabeler(CFG)
+    poses = _poses(1, 120)
+    base = labeler(poses)[0, -1]
+    early = poses.clone()
+    early[:, :120 - 63] += 5.0
+    assert torch.allclose(labeler(early)[0, -1], base)
+    late = poses.clone()
+    late[:, 120 - 63] += 5.0
+    assert not torch.allclose(labeler(late)[0, -1], base)
+
+
+def test_forecaster_teacher_and_free_running():
+    forecaster = LabelForecaster(CFG)
+    net = SymLabelNet(CFG)
+    past = net.onehot(torch.randint(0, 5, (3, 40)))
+    future = net.onehot(torch.randint(0, 5, (3, 25)))
+    assert forecaster.forward_teacher(_poses(), past, future).shape == (3, 25, 5)
+    assert forecaster.forecast(_poses(), past, 60).shape == (3, 60, 5)
+
+
+@pytest.mark.parametrize('warmup', [0, 1, 24])
+def test_generator_warmup_reestimates_observed_frames(warmup):
+    gen = PoseGenerator(CFG)
+    poses = _poses()
+    labels = SymLabelNet(CFG).onehot(torch.randint(0, 5, (3, 40 + 10)))
+    out = gen(poses, labels, 10, warmup)
+    assert out.shape == (3, warmup + 10, 51)
+    # With an untrained (zero) output layer every frame repeats its input pose: the
+    # warm-up outputs are the observed poses, the forecast holds the last one.
+    if warmup:
+        assert torch.allclose(out[:, :warmup], poses[:, 40 - warmup - 1:39])
+    assert torch.allclose(out[:, -1], poses[:, -1])
+
+
+def test_generator_without_labels_ignores_them():
+    gen = PoseGenerator(NetConfig(**{**CFG.to_dict(), 'use_labels': False}))
+    torch.nn.init.normal_(gen.head.weight, std=0.1)
+    net = SymLabelNet(CFG)
+    a = gen(_poses(), net.onehot(torch.zeros(3, 50, dtype=torch.long)), 10, 4)
+    b = gen(_poses(), net.onehot(torch.full((3, 50), 4)), 10, 4)
+    assert torch.equal(a, b)
+
+
+def test_end_to_end_forecast_shapes():
+    net = SymLabelNet(CFG)
+    poses, observed, future = net.forecast(_poses(2, 50), 30, 24)
+    assert poses.shape == (2, 30, 51) and observed.shape == (2, 50, 5)
+    assert future.shape == (2, 30, 5)
+
+
+def test_losses_by_hand():
+    pred = torch.zeros(1, 2, 6)
+    target = torch.tensor([[[3.0, 4.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 2.0, 0.0, 0.0, 0.0]]])
+    # Per-joint distances 5, 0, 2, 0 -> mean 1.75 (eq. 10).
+    assert pose_loss(pred, target).item() == pytest.approx(1.75)
+    logits = torch.tensor([[[0.0, 0.0]]])
+    assert label_loss(logits, torch.tensor([[1]])).item() == pytest.approx(0.693147, 1e-5)

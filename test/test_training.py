@@ -1,0 +1,67 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Training on real data: the loss goes down, checkpoints resume, the model file loads."""
+
+import numpy as np
+import torch
+
+from symlabel_ros import dataset, labels, skeleton, training
+from symlabel_ros.network import SymLabelNet
+from symlabel_ros.predictor import Predictor
+
+TINY = dict(batch_size=8, tcn_channels=16, forecaster_hidden=16, label_encoder_hidden=8,
+            pose_encoder_hidden=16, speeds=[1.0], threads=1)
+
+
+def test_time_scaling_changes_speed_not_path(cmu_root):
+    (seq,) = [s for s in dataset.load_cmu(cmu_root, 'test') if s.name == 'walking_1']
+    fast = training.time_scaled(seq.joints, 1.25)
+    assert abs(len(fast) - len(seq.joints) / 1.25) <= 1
+    np.testing.assert_allclose(fast[0], seq.joints[0])
+    assert np.abs(fast[-1] - seq.joints[-1]).max() < 0.05
+
+
+def test_a_short_run_lowers_the_loss_on_real_data(cmu_root):
+    torch.manual_seed(0)
+    sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
+    cfg = training.TrainConfig(**TINY)
+    scheme = labels.LabelScheme.create('kinematic')
+    sampler = training.WindowSampler(sequences, scheme, cfg, np.random.default_rng(0))
+    poses, ids = sampler.batch()
+    assert poses.shape == (8, 100, 51) and ids.shape == (8, 100)
+    net = SymLabelNet(cfg.net_config(scheme.num_labels))
+    optimizer = torch.optim.Adam(net.parameters(), 3e-3)
+    first, _ = training.training_loss(net, poses, ids, cfg)
+    for _ in range(40):
+        loss, parts = training.training_loss(net, poses, ids, cfg)
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    assert loss.item() < 0.7 * first.item()
+    assert set(parts) == {'pose', 'f_L', 'f_F'}
+
+
+def test_mirroring_doubles_the_clips(cmu_root):
+    sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
+    scheme = labels.LabelScheme.create('kinematic')
+    cfg = training.TrainConfig(**{**TINY, 'mirror': False})
+    plain = training.WindowSampler(sequences, scheme, cfg, np.random.default_rng(0))
+    cfg = training.TrainConfig(**{**TINY, 'mirror': True})
+    both = training.WindowSampler(sequences, scheme, cfg, np.random.default_rng(0))
+    assert len(both.clips) == 2 * len(plain.clips)
+    np.testing.assert_allclose(both.clips[1], skeleton.mirror(both.clips[0]), atol=1e-6)
+
+
+def test_train_resume_and_model_file(cmu_root, tmp_path, capsys):
+    cfg = training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1, sgd_epochs=1,
+                               steps_per_epoch=2, output=str(tmp_path / 'model.pt'),
+                               checkpoint=str(tmp_path / 'ck.pt'))
+    training.train(cfg)
+    out = capsys.readouterr().out
+    assert 'epoch 1/2 adam' in out and 'epoch 2/2 sgd' in out
+    predictor = Predictor.load(tmp_path / 'model.pt')
+    assert predictor.label_names == labels.KINEMATIC_LABELS
+    assert predictor.training_info['config']['steps_per_epoch'] == 2
+    cfg.adam_epochs = 2
+    training.train(cfg, resume=True)
+    assert 'resumed from' in capsys.readouterr().out
