@@ -1,0 +1,312 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Kinematic, unsupervised and per-file labels: rules on real CMU clips and synthetic motion."""
+
+import time
+
+import numpy as np
+import pytest
+
+from symlabel_ros import labels as lb
+from symlabel_ros.dataset import Sequence50
+from symlabel_ros.skeleton import JOINT_INDEX as J
+
+NAMES = lb.KINEMATIC_LABELS
+SHIN, THIGH, ANKLE_Z = 0.42, 0.42, 0.08
+
+
+def _id(name):
+    return NAMES.index(name)
+
+
+def _pose(shin_deg=0.0, thigh_deg=0.0, pitch_deg=0.0):
+    """Facing +x: shins tilted forward, thighs tilted back, torso pitched forward."""
+    p = np.zeros((17, 3))
+    a, b, c = np.radians([shin_deg, thigh_deg, pitch_deg])
+    for side, hip_y in (('r', -0.1), ('l', 0.1)):
+        ankle = np.array([0.0, hip_y, ANKLE_Z])
+        knee = ankle + SHIN * np.array([np.sin(a), 0.0, np.cos(a)])
+        p[J[side + '_ankle']], p[J[side + '_knee']] = ankle, knee
+        p[J[side + '_hip']] = knee + THIGH * np.array([-np.sin(b), 0.0, np.cos(b)])
+    mid = 0.5 * (p[J['r_hip']] + p[J['l_hip']])
+    up = np.array([np.sin(c), 0.0, np.cos(c)])
+    for name, length in (('pelvis', 0.1), ('spine', 0.2), ('thorax', 0.33),
+                         ('neck', 0.5), ('head', 0.6)):
+        p[J[name]] = mid + length * up
+    for side, shoulder_y in (('r', -0.18), ('l', 0.18)):
+        shoulder = p[J['thorax']] + np.array([0.0, shoulder_y, 0.0])
+        p[J[side + '_shoulder']] = shoulder
+        p[J[side + '_elbow']] = shoulder - np.array([0.0, 0.0, 0.28])
+        p[J[side + '_wrist']] = shoulder - np.array([0.0, 0.0, 0.52])
+    return p
+
+
+def _motion(keys, seconds):
+    """50 Hz poses easing between keyframes (dicts of ``_pose`` arguments)."""
+    frames = []
+    for k0, k1, duration in zip(keys[:-1], keys[1:], seconds):
+        n = int(round(duration * 50))
+        for i in range(n):
+            u = 0.5 - 0.5 * np.cos(np.pi * i / n)
+            frames.append(_pose(**{k: (1 - u) * k0.get(k, 0.0) + u * k1.get(k, 0.0)
+                                   for k in set(k0) | set(k1)}))
+    frames.append(_pose(**keys[-1]))
+    return np.array(frames)
+
+
+def _segments(labels):
+    """Run-length labels as a list of (name, frames)."""
+    starts, ends = lb._segments(labels)
+    return [(NAMES[labels[s]], e - s) for s, e in zip(starts, ends)]
+
+
+def _share(labels, *names):
+    return float(np.isin(labels, [_id(n) for n in names]).mean())
+
+
+STAND = {}
+SIT = {'thigh_deg': 90.0}
+SQUAT = {'shin_deg': 40.0, 'thigh_deg': 100.0, 'pitch_deg': 30.0}
+LEAN = {'pitch_deg': 70.0}
+KNEEL = {'shin_deg': -90.0, 'thigh_deg': -20.0}
+FLOOR = {'shin_deg': 45.0, 'thigh_deg': 135.0}
+
+
+@pytest.fixture(scope='module')
+def by_folder(cmu_root):
+    """CMU train and test sequences by action folder (walking_extra kept apart)."""
+    out = {}
+    for split in ('train', 'test'):
+        for seq in lb.load_by_folder(cmu_root, split):
+            out.setdefault(seq.action, []).append(seq)
+    return out
+
+
+def _folder_labels(by_folder, folder):
+    return [lb.kinematic_labels(s.joints) for s in by_folder[folder]]
+
+
+def test_vocabulary():
+    required = ('standing', 'walking', 'steps', 'running', 'jumping', 'squatting',
+                'leaning down', 'kneeling', 'sitting', 'sitting down', 'standing up')
+    assert set(required) <= set(NAMES)
+    assert len(set(NAMES)) == len(NAMES) <= 14
+
+
+def test_walking_files_are_walking(by_folder):
+    for folder, least in (('walking', 0.9), ('walking_extra', 0.8)):
+        labels = np.concatenate(_folder_labels(by_folder, folder))
+        assert _share(labels, 'walking') >= least, folder
+
+
+def test_running_files_are_running(by_folder):
+    for labels in _folder_labels(by_folder, 'running'):
+        assert _share(labels, 'running') >= 0.9
+
+
+def test_jumping_files_contain_jumping(by_folder):
+    per_file = _folder_labels(by_folder, 'jumping')
+    assert all((labels == _id('jumping')).any() for labels in per_file)
+    assert _share(np.concatenate(per_file), 'jumping') >= 0.5
+
+
+def test_gesture_files_stay_in_place(by_folder):
+    signal = np.concatenate(_folder_labels(by_folder, 'basketball_signal'))
+    assert _share(signal, 'standing', 'gesturing') >= 0.9
+    for folder in ('directing_traffic', 'washwindow'):
+        labels = np.concatenate(_folder_labels(by_folder, folder))
+        assert _share(labels, 'standing', 'gesturing') >= 0.4, folder
+        assert _share(labels, 'standing', 'gesturing', 'turning', 'steps',
+                      'leaning down') >= 0.9, folder
+        assert _share(labels, 'running', 'jumping', 'walking') <= 0.05, folder
+
+
+def test_invariant_to_floor_height_heading_and_position(by_folder):
+    joints = by_folder['jumping'][0].joints
+    base = lb.kinematic_labels(joints)
+    yaw = 2.1
+    rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0],
+                    [0.0, 0.0, 1.0]])
+    moved = joints @ rot.T + np.array([5.0, -3.0, 0.7])
+    assert np.mean(lb.kinematic_labels(moved) == base) >= 0.99
+
+
+def test_labels_depend_on_a_bounded_window(by_folder):
+    joints = np.concatenate([s.joints for s in by_folder['jumping']]
+                            + [s.joints for s in by_folder['walking']])
+    full = lb.kinematic_labels(joints)
+    radius = 150  # 3 s, above the 2.5 s the windows add up to
+    for centre in range(radius, len(joints) - radius, 331):
+        part = lb.kinematic_labels(joints[centre - radius:centre + radius + 1])
+        assert part[radius] == full[centre], centre
+
+
+def test_fast_and_deterministic(by_folder):
+    joints = np.concatenate([s.joints for seqs in by_folder.values() for s in seqs])[:10000]
+    assert len(joints) == 10000
+    start = time.perf_counter()
+    first = lb.kinematic_labels(joints)
+    elapsed = time.perf_counter() - start
+    assert elapsed < 1.0
+    assert first.shape == (10000,) and first.dtype.kind == 'i'
+    np.testing.assert_array_equal(lb.kinematic_labels(joints), first)
+
+
+def test_synthetic_sitting_down_then_sitting_and_standing_up():
+    segments = _segments(lb.kinematic_labels(_motion([STAND, STAND, SIT, SIT],
+                                                     [1.0, 1.5, 2.0])))
+    assert [name for name, _ in segments] == ['standing', 'sitting down', 'sitting']
+    assert segments[-1][1] >= 75
+    segments = _segments(lb.kinematic_labels(_motion([SIT, SIT, STAND, STAND],
+                                                     [1.0, 1.5, 2.0])))
+    assert [name for name, _ in segments] == ['sitting', 'standing up', 'standing']
+
+
+def test_synthetic_squat_lean_kneel_and_floor_sitting():
+    squat = _segments(lb.kinematic_labels(
+        _motion([STAND, STAND, SQUAT, SQUAT, STAND, STAND], [1.0, 1.2, 2.0, 1.2, 1.0])))
+    assert ('squatting', 107) <= max(s for s in squat if s[0] == 'squatting')
+    assert [n for n, _ in squat][0] == [n for n, _ in squat][-1] == 'standing'
+    assert 'sitting' not in [n for n, _ in squat]
+    for target, name in ((LEAN, 'leaning down'), (KNEEL, 'kneeling'), (FLOOR, 'sitting')):
+        labels = lb.kinematic_labels(_motion([STAND, STAND, target, target],
+                                             [1.0, 1.5, 2.0]))
+        assert NAMES[labels[0]] == 'standing'
+        assert np.all(labels[-60:] == _id(name)), name
+
+
+def test_synthetic_labels_ignore_body_size_and_floor_offset():
+    joints = _motion([STAND, STAND, SIT, SIT], [1.0, 1.5, 2.0])
+    base = lb.kinematic_labels(joints)
+    scaled = lb.kinematic_labels(1.2 * joints + np.array([0.0, 0.0, -0.4]))
+    assert [n for n, _ in _segments(scaled)] == [n for n, _ in _segments(base)]
+    assert np.mean(scaled == base) >= 0.95
+
+
+def test_standing_still_is_standing():
+    labels = lb.kinematic_labels(_motion([STAND, STAND], [3.0]))
+    assert np.all(labels == _id('standing'))
+
+
+def test_rejects_bad_shapes():
+    with pytest.raises(ValueError, match='17, 3'):
+        lb.kinematic_labels(np.zeros((10, 16, 3)))
+
+
+def test_mode_filter_and_short_segments():
+    labels = np.array([0] * 20 + [1] * 3 + [0] * 20 + [2] * 30)
+    np.testing.assert_array_equal(lb.mode_filter(labels, 3, 3),
+                                  [0] * 43 + [2] * 30)
+    merged = lb.merge_short_segments(np.array([0] * 20 + [1] * 4 + [2] * 30), 10)
+    np.testing.assert_array_equal(merged, [0] * 20 + [2] * 34)
+
+
+def _random_walks(seed, count=3, frames=120):
+    rng = np.random.default_rng(seed)
+    base = _pose()
+    out = []
+    for _ in range(count):
+        drift = np.cumsum(rng.normal(0.0, 0.01, (frames, 17, 3)), axis=0)
+        out.append(base + drift + np.array([rng.normal(), rng.normal(), 0.0]))
+    return out
+
+
+def test_cluster_features_repeat_the_last_pose():
+    joints = _random_walks(1, 1, 30)[0]
+    feats = lb._cluster_features(joints, 10)
+    assert feats.shape == (30, 11 * 51)
+    last = feats[-1].reshape(11, 17, 3)
+    np.testing.assert_allclose(last, np.broadcast_to(last[0], last.shape))
+    # Heading-aligned and pelvis-relative: the pose's own pelvis is above the origin.
+    np.testing.assert_allclose(feats[:, :2], 0.0, atol=1e-9)
+
+
+def test_kmeans_is_deterministic_and_predicts_nearest_centre():
+    train = _random_walks(2)
+    a = lb.ClusterLabeler(5, pca_dims=8, seed=3).fit(train)
+    b = lb.ClusterLabeler(5, pca_dims=8, seed=3).fit(train)
+    np.testing.assert_array_equal(a.centres, b.centres)
+    test = _random_walks(4, 1)[0]
+    ids = a.predict(test)
+    np.testing.assert_array_equal(ids, b.predict(test))
+    assert ids.shape == (len(test),) and set(ids) <= set(range(5))
+    x = (lb._cluster_features(test, 10) - a.mean) @ a.components.T
+    dist = np.linalg.norm(x[:, None] - a.centres[None], axis=-1)
+    np.testing.assert_array_equal(ids, dist.argmin(axis=1))
+    assert a.label_names == tuple(f'cluster {i}' for i in range(5))
+    assert a.components.shape == (8, 11 * 51)
+
+
+def test_cluster_state_round_trip(tmp_path):
+    train = _random_walks(5)
+    labeler = lb.ClusterLabeler(4, pca_dims=6, seed=0).fit(train)
+    np.savez(tmp_path / 'clusters.npz', **labeler.state_dict())
+    with np.load(tmp_path / 'clusters.npz', allow_pickle=False) as data:
+        restored = lb.ClusterLabeler.from_state(dict(data))
+    np.testing.assert_array_equal(restored.predict(train[0]), labeler.predict(train[0]))
+    assert restored.label_names == labeler.label_names
+    with pytest.raises(RuntimeError):
+        lb.ClusterLabeler(3).predict(train[0])
+
+
+def _seq(action, frames=5, labels=None):
+    return Sequence50(np.zeros((frames, 17, 3)), f'{action}_1', action, labels)
+
+
+def test_action_labels():
+    seqs = [_seq('walking', 3), _seq('jumping', 2)]
+    ids, vocab = lb.action_labels(seqs)
+    assert vocab == ('jumping', 'walking')
+    np.testing.assert_array_equal(ids[0], [1, 1, 1])
+    np.testing.assert_array_equal(ids[1], [0, 0])
+    ids, vocab = lb.action_labels(seqs, ('walking', 'jumping', 'soccer'))
+    np.testing.assert_array_equal(ids[1], [1, 1])
+    with pytest.raises(ValueError, match='vocabulary'):
+        lb.action_labels(seqs, ('walking',))
+
+
+def test_h36m_frame_labels(tmp_path, h36m_skeleton):
+    onehot = np.eye(11)[[7, 7, 4, 3]]
+    path = tmp_path / 'label11_S1_sitting_1.txt'
+    path.write_text('\n'.join(' '.join(f'{v:g}' for v in row) for row in onehot))
+    np.testing.assert_array_equal(lb.h36m_frame_labels(path, 4), [7, 7, 4, 3])
+    np.testing.assert_array_equal(lb.h36m_frame_labels([1, 2]), [1, 2])
+    with pytest.raises(ValueError, match='motion frames'):
+        lb.h36m_frame_labels(path, 5)
+    with pytest.raises(ValueError, match='0..10'):
+        lb.h36m_frame_labels([11])
+    scheme = lb.LabelScheme.create('h36m11', skeleton_json=h36m_skeleton)
+    assert scheme.label_names == lb.H36M_LABELS11
+    seq = _seq('sitting', 4, np.array([7, 7, 4, 3]))
+    np.testing.assert_array_equal(scheme.label_sequence(seq), [7, 7, 4, 3])
+
+
+def test_label_schemes_round_trip(tmp_path):
+    train = [Sequence50(j, f'walk_{i}', 'walking') for i, j in enumerate(_random_walks(6))]
+    for name in lb.SCHEMES:
+        scheme = lb.LabelScheme.create(name, train, k=3)
+        np.savez(tmp_path / f'{name}.npz', **scheme.state_dict())
+        with np.load(tmp_path / f'{name}.npz', allow_pickle=False) as data:
+            restored = lb.LabelScheme.from_state(dict(data))
+        assert (restored.name, restored.label_names) == (scheme.name, scheme.label_names)
+        if name == 'h36m11':
+            continue
+        np.testing.assert_array_equal(restored.label_sequence(train[0]),
+                                      scheme.label_sequence(train[0]))
+    assert lb.LabelScheme.create('kinematic').from_joints
+    with pytest.raises(ValueError, match='label_sequence'):
+        lb.LabelScheme.create('actions', train).label(train[0].joints)
+    with pytest.raises(ValueError, match='unknown label scheme'):
+        lb.LabelScheme.create('verbs')
+
+
+def test_label_report(by_folder):
+    seqs = by_folder['running'] + by_folder['walking']
+    report = lb.label_report(seqs)
+    lines = report.splitlines()
+    assert lines[0] == '| action | frames | label shares |'
+    running = next(line for line in lines if line.startswith('| running |'))
+    assert 'running 100%' in running or 'running 9' in running
+    shares = lb.label_shares(seqs)
+    assert set(shares) == {'running', 'walking'}
+    assert abs(shares['walking'][1].sum() - 1.0) < 1e-9
