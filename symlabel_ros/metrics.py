@@ -1,0 +1,103 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Forecast metrics: MPJPE (world and pelvis-relative), NPSS and label frame accuracy.
+
+All functions take numpy arrays of canonical joints ``[..., F, 17, 3]`` in metres and
+return metres (multiply by 1000 for the millimetres of the reports).
+"""
+
+import numpy as np
+
+from symlabel_ros.skeleton import JOINT_INDEX
+
+FRAMES = ('world', 'local')
+_PELVIS = JOINT_INDEX['pelvis']
+
+
+def pelvis_relative(joints: np.ndarray) -> np.ndarray:
+    """Subtract each frame's pelvis from every joint of ``[..., 17, 3]`` joints."""
+    joints = np.asarray(joints, dtype=float)
+    return joints - joints[..., _PELVIS:_PELVIS + 1, :]
+
+
+def in_frame(joints: np.ndarray, frame: str) -> np.ndarray:
+    """Return joints as the metric sees them: world unchanged, local pelvis-relative."""
+    if frame == 'world':
+        return np.asarray(joints, dtype=float)
+    if frame == 'local':
+        return pelvis_relative(joints)
+    raise ValueError(f'unknown frame {frame!r}; use one of {FRAMES}')
+
+
+def mpjpe(prediction: np.ndarray, truth: np.ndarray, frame: str = 'world') -> np.ndarray:
+    """
+    Compute the mean per-joint position error of every frame, ``[..., F, J, 3]`` -> ``[..., F]``.
+
+    The mean over joints of the Euclidean distance between predicted and true joints;
+    ``frame='local'`` first subtracts each frame's own pelvis from prediction and truth,
+    so it measures the body pose without the global translation.
+    """
+    prediction = np.asarray(prediction, dtype=float)
+    truth = np.asarray(truth, dtype=float)
+    if prediction.shape != truth.shape:
+        raise ValueError(f'prediction {prediction.shape} and truth {truth.shape} differ')
+    diff = in_frame(prediction, frame) - in_frame(truth, frame)
+    return np.linalg.norm(diff, axis=-1).mean(axis=-1)
+
+
+def power_spectrum(sequences: np.ndarray) -> np.ndarray:
+    """Compute the power |FFT|^2 over time (axis 1) of [N, T, ...] sequences, [N, T, D]."""
+    sequences = np.asarray(sequences, dtype=float)
+    flat = sequences.reshape(sequences.shape[0], sequences.shape[1], -1)
+    return np.abs(np.fft.fft(flat, axis=1)) ** 2
+
+
+def npss(prediction: np.ndarray, truth: np.ndarray) -> float:
+    """
+    Compute the Normalized Power Spectrum Similarity (Gopalakrishnan et al., 2019).
+
+    ``prediction`` and ``truth`` are ``[N, T, ...]``: N sequences of T frames; every
+    trailing entry (a joint coordinate) is one dimension. For each sequence and
+    dimension: the power spectrum over the T frames (the full FFT, negative
+    frequencies included, as in the authors' code), normalised to sum 1,
+    its cumulative sum, and the earth mover's distance sum_f |cdf_truth - cdf_pred|.
+    The result is the average of these distances weighted by the total ground-truth
+    power of each dimension. 0 means identical normalised spectra; lower is better.
+    A dimension without power (a constant zero, such as the pelvis of pelvis-relative
+    joints) has weight 0; a silent predicted dimension counts as an all-zero cdf.
+    """
+    if np.shape(prediction) != np.shape(truth):
+        raise ValueError(f'prediction {np.shape(prediction)} and truth {np.shape(truth)} '
+                         'differ')
+    gt_power = power_spectrum(truth)
+    gt_total = gt_power.sum(axis=1)
+    if gt_total.sum() <= 0.0:
+        raise ValueError('NPSS needs a ground truth with some power')
+    pred_power = power_spectrum(prediction)
+    pred_total = pred_power.sum(axis=1)
+    gt_cdf = np.cumsum(_normalise(gt_power, gt_total), axis=1)
+    pred_cdf = np.cumsum(_normalise(pred_power, pred_total), axis=1)
+    emd = np.abs(gt_cdf - pred_cdf).sum(axis=1)
+    return float(np.average(emd, weights=gt_total))
+
+
+def _normalise(power: np.ndarray, total: np.ndarray) -> np.ndarray:
+    safe = np.where(total > 0.0, total, 1.0)
+    return np.where(total[:, None] > 0.0, power / safe[:, None], 0.0)
+
+
+def label_accuracy(predicted: np.ndarray, truth: np.ndarray) -> float:
+    """
+    Return the share of frames whose predicted label id equals the true one.
+
+    Frames with a negative true label (unknown) are left out; NaN if none is left.
+    """
+    predicted = np.asarray(predicted)
+    truth = np.asarray(truth)
+    if predicted.shape != truth.shape:
+        raise ValueError(f'predicted {predicted.shape} and true {truth.shape} labels differ')
+    known = truth >= 0
+    if not known.any():
+        return float('nan')
+    return float(np.mean(predicted[known] == truth[known]))

@@ -1,0 +1,230 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The baselines, the protocols and ``symlabel_eval`` on the real CMU test split."""
+
+from dataclasses import dataclass
+import json
+
+import numpy as np
+import pytest
+
+from symlabel_ros import dataset, evaluation
+
+# The project's reference numbers (mm, mean over actions of the per-action means, 366
+# windows of the default protocol): the evaluation must reproduce them to 0.1 mm.
+TARGETS = {
+    'zero_velocity': {
+        'world': [77.3, 152.3, 287.9, 346.9, 463.1, 779.0],
+        'local': [30.0, 56.2, 93.3, 104.7, 117.8, 116.6],
+    },
+    'constant_velocity': {
+        'world': [33.9, 85.6, 208.3, 269.0, 380.3, 668.3],
+        'local': [22.8, 56.5, 133.7, 173.4, 248.0, 402.6],
+    },
+}
+
+
+def _linear_motion(persons=3, frames=50, seed=0):
+    """Make skeletons move at a constant velocity (each its own); return the law too."""
+    rng = np.random.default_rng(seed)
+    pose = rng.normal(size=(persons, 1, 17, 3))
+    velocity = rng.normal(scale=0.02, size=(persons, 1, 1, 3))
+
+    def at(k):
+        return pose + velocity * np.asarray(k)[None, :, None, None]
+    return at(np.arange(frames)), at, velocity
+
+
+def test_constant_velocity_is_exact_on_constant_velocity_motion():
+    history, at, _ = _linear_motion()
+    for n in (1, 5):
+        f = evaluation.ConstantVelocity(n).forecast(history, 30)
+        np.testing.assert_allclose(f.poses, at(np.arange(50, 80)), atol=1e-12)
+        np.testing.assert_allclose(f.times, np.arange(1, 31) * 0.02)
+
+
+def test_zero_velocity_lags_by_the_distance_travelled():
+    history, at, velocity = _linear_motion()
+    f = evaluation.ZeroVelocity().forecast(history, 20)
+    np.testing.assert_allclose(f.poses, np.repeat(history[:, -1:], 20, axis=1))
+    speed = np.linalg.norm(velocity[:, 0, 0], axis=-1)           # per person, m/frame
+    err = np.linalg.norm(f.poses - at(np.arange(50, 70)), axis=-1).mean(-1)
+    np.testing.assert_allclose(err, speed[:, None] * np.arange(1, 21)[None])
+
+
+def test_constant_velocity_uses_the_mean_of_the_last_steps():
+    history = np.zeros((1, 8, 17, 3))
+    history[0, :, :, 0] = np.array([0, 0, 0, 0, 1, 2, 3, 10.0])[:, None]
+    one = evaluation.ConstantVelocity(1).forecast(history, 2).poses[0, :, 0, 0]
+    five = evaluation.ConstantVelocity(5).forecast(history, 2).poses[0, :, 0, 0]
+    np.testing.assert_allclose(one, [17.0, 24.0])                # v = 10 - 3
+    np.testing.assert_allclose(five, [12.0, 14.0])               # v = (10 - 0) / 5
+    with pytest.raises(ValueError, match='6 are needed'):
+        evaluation.ConstantVelocity(5).forecast(history[:, :5], 2)
+    with pytest.raises(ValueError):
+        evaluation.ConstantVelocity(0)
+
+
+def test_horizon_index_is_the_frame_at_the_horizon():
+    assert [evaluation.horizon_index(h) for h in evaluation.HORIZONS_MS] == \
+        [3, 7, 15, 19, 27, 49]
+    assert evaluation.horizon_index(4000) == 199
+
+
+@pytest.fixture(scope='module')
+def test_sequences(cmu_root):
+    return dataset.load_cmu(cmu_root, 'test')
+
+
+def test_protocol_window_counts(test_sequences):
+    count = {name: len(evaluation.protocol_windows(test_sequences, p))
+             for name, p in evaluation.PROTOCOLS.items()}
+    assert count['strided'] == 366
+    assert count['8'] == 8 * 5 and count['256'] == 256 * 5
+    # 250-frame windows: only jumping (869 frames) and washwindow (1148) are that long.
+    assert count['long'] == (869 - 250) // 10 + 1 + (1148 - 250) // 10 + 1
+
+
+def test_symlabel_eval_reproduces_the_baseline_targets(cmu_root, tmp_path, capsys):
+    out = tmp_path / 'eval.json'
+    rc = evaluation.main(['--data', str(cmu_root), '--split', 'test', '--json', str(out),
+                          '--methods', 'zero_velocity,constant_velocity',
+                          '--markdown', str(tmp_path / 'eval.md'),
+                          '--plot', str(tmp_path / 'errors.png'),
+                          '--examples', str(tmp_path / 'examples.png')])
+    assert rc == 0
+    report = json.loads(out.read_text())
+    assert report['horizons_ms'] == [80, 160, 320, 400, 560, 1000]
+    assert report['protocol'] == 'strided' and report['windows'] == 366
+    assert set(report['methods']) == set(TARGETS)
+    for name, target in TARGETS.items():
+        for frame, values in target.items():
+            np.testing.assert_allclose(report['methods'][name][frame], values, atol=0.05,
+                                       err_msg=f'{name} {frame}')
+    per_action = report['methods']['zero_velocity']['per_action']
+    assert set(per_action) == {'basketball', 'jumping', 'soccer', 'walking', 'washwindow'}
+    mean = np.mean([v['world'] for v in per_action.values()], axis=0)
+    np.testing.assert_allclose(report['methods']['zero_velocity']['world'], mean, atol=1e-3)
+    assert 'labels' not in report
+    text = (tmp_path / 'eval.md').read_text()
+    assert '| zero_velocity | 77.3 | 152.3 |' in text
+    assert '| constant_velocity | 22.8 | 56.5 |' in text
+    for png in ('errors.png', 'examples.png'):
+        assert (tmp_path / png).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+class _ScriptedScheme:
+    """Labels walking files 0 everywhere and cannot label the other actions."""
+
+    def label_sequence(self, seq):
+        if seq.action != 'walking':
+            raise ValueError('not in the vocabulary')
+        return np.zeros(len(seq.joints), dtype=int)
+
+
+@dataclass
+class _LabelledForecast:
+    poses: np.ndarray
+    labels: np.ndarray
+    observed_labels: np.ndarray
+
+
+class _LabellingPredictor:
+    """A Predictor stand-in: constant-velocity poses, every label ``label``."""
+
+    history_frames = 25
+    label_names = ('walking', 'other')
+    label_scheme = _ScriptedScheme()
+
+    def __init__(self, label):
+        self.label = label
+        self.calls = []
+
+    def forecast(self, history, horizon_frames, warmup=None):
+        self.calls.append(len(history))
+        poses = evaluation.ConstantVelocity(5).forecast(history, horizon_frames).poses
+        persons = len(history)
+        return _LabelledForecast(poses, np.full((persons, horizon_frames), self.label),
+                                 np.full((persons, self.history_frames), self.label))
+
+
+def test_labels_are_scored_against_the_models_own_scheme(test_sequences):
+    right, wrong = _LabellingPredictor(0), _LabellingPredictor(1)
+    result = evaluation.evaluate(test_sequences, evaluation.PROTOCOLS['strided'],
+                                 {'symlabel': right, 'symlabel_no_labels': wrong,
+                                  'constant_velocity': evaluation.ConstantVelocity()})
+    report = result.report
+    assert right.calls == [64] * 5 + [366 - 5 * 64]                # batched by 64
+    assert report['labels'] == {'observed_accuracy': 1.0, 'forecast_accuracy_1s': 1.0}
+    assert report['methods']['symlabel_no_labels']['labels']['observed_accuracy'] == 0.0
+    assert report['methods']['symlabel']['world'] == \
+        report['methods']['constant_velocity']['world']
+    assert len(report['methods']['symlabel']['npss']['local']) == 1
+    assert 'Label frame accuracy' in evaluation.markdown(report)
+
+
+def test_long_protocol_reports_npss_per_range(test_sequences):
+    protocol = evaluation.PROTOCOLS['long']
+    result = evaluation.evaluate(test_sequences, protocol,
+                                 {'zero_velocity': evaluation.ZeroVelocity()})
+    entry = result.report['methods']['zero_velocity']
+    assert result.report['npss_ranges_s'] == [[0.0, 1.0], [1.0, 2.0], [2.0, 4.0]]
+    assert len(entry['world']) == len(protocol.horizons_ms) == 9
+    assert len(entry['npss']['world']) == len(entry['npss']['local']) == 3
+    assert all(v > 0 for v in entry['npss']['local'])
+
+
+def test_missing_models_are_skipped_unless_named(tmp_path, monkeypatch):
+    monkeypatch.setattr(evaluation, 'ABLATION_FILE', tmp_path / 'no_labels.pt')
+    methods, skipped = evaluation.build_methods(['symlabel_no_labels', 'zero_velocity'])
+    assert list(methods) == ['zero_velocity']
+    assert 'no_labels.pt not bundled' in skipped['symlabel_no_labels']
+    with pytest.raises(evaluation.MethodUnavailable, match='missing.pt'):
+        evaluation.build_methods(['symlabel'], model=tmp_path / 'missing.pt')
+
+
+def test_bad_arguments_exit_with_usage(tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        evaluation.main(['--data', str(tmp_path), '--json', str(tmp_path / 'x.json')])
+    assert exit_info.value.code == 2
+    with pytest.raises(SystemExit):
+        evaluation.main(['--data', str(tmp_path), '--methods', 'oracle'])
+
+
+def test_a_model_file_through_the_predictor(cmu_root, tmp_path):
+    """An untrained tiny model file: the whole path through Predictor.load, with labels."""
+    torch = pytest.importorskip('torch')
+    from symlabel_ros import labels, network, predictor
+    torch.manual_seed(0)
+    scheme = labels.LabelScheme.create('kinematic')
+    net = network.SymLabelNet(network.NetConfig(
+        num_labels=scheme.num_labels, tcn_channels=8, forecaster_hidden=8,
+        label_encoder_hidden=8, pose_encoder_hidden=8))
+    model = tmp_path / 'tiny.pt'
+    predictor.save_model(model, net, scheme, 50, 24, {})
+    out = tmp_path / 'eval.json'
+    rc = evaluation.main(['--data', str(cmu_root), '--protocol', '8', '--json', str(out),
+                          '--model', str(model), '--ablation', str(model), '--batch', '16'])
+    assert rc == 0
+    report = json.loads(out.read_text())
+    assert report['windows'] == 40
+    assert list(report['methods']) == list(evaluation.ALL_METHODS)
+    world = report['methods']['symlabel']['world']
+    assert len(world) == 6 and np.isfinite(world).all()
+    assert set(report['labels']) == {'observed_accuracy', 'forecast_accuracy_1s'}
+    assert all(0.0 <= v <= 1.0 for v in report['labels'].values())
+
+
+def test_bundled_model_through_the_predictor(cmu_root, tmp_path):
+    if not (evaluation.MODELS_DIR / 'default.pt').is_file():
+        pytest.skip('bundled weights models/default.pt not there yet')
+    out = tmp_path / 'eval.json'
+    rc = evaluation.main(['--data', str(cmu_root), '--protocol', '8', '--json', str(out),
+                          '--methods', 'symlabel,zero_velocity'])
+    assert rc == 0
+    report = json.loads(out.read_text())
+    assert report['windows'] == 40
+    world = report['methods']['symlabel']['world']
+    assert len(world) == 6 and np.isfinite(world).all()
+    if 'labels' in report:
+        assert 0.0 <= report['labels']['observed_accuracy'] <= 1.0
