@@ -41,7 +41,7 @@ BASELINE_METHODS = ('zero_velocity', 'constant_velocity')
 ALL_METHODS = (MODEL_METHOD, ABLATION_METHOD) + BASELINE_METHODS
 MODELS_DIR = Path(__file__).resolve().parent / 'models'
 ABLATION_FILE = MODELS_DIR / 'no_labels.pt'
-SCALE_NOTE = ('CMU-Mocap at 1 ASF unit = 0.0254/0.45 m (not the literature\'s 70 mm '
+SCALE_NOTE = ("CMU-Mocap at 1 ASF unit = 0.0254/0.45 m (not the literature's 70 mm "
               'scale), global translation kept')
 
 
@@ -435,7 +435,7 @@ def markdown(report: Dict) -> str:
     methods = report['methods']
     out = [f'# symlabel_eval: protocol {report["protocol"]}, {report["windows"]} windows',
            '', f'{report["description"]}; {report["scale"]}.',
-           'MPJPE in mm at the horizon\'s frame, the mean over actions of the per-action '
+           "MPJPE in mm at the horizon's frame, the mean over actions of the per-action "
            'means (' + ', '.join(f'{a} {n}' for a, n in report['windows_per_action'].items())
            + ').', '']
     titles = {'world': 'World frame (global translation included)',

@@ -611,7 +611,7 @@ class LabelScheme:
                  if k.startswith('clusters.')})
         elif name == 'kinematic' and names != KINEMATIC_LABELS:
             raise ValueError('kinematic label names in the state differ from this '
-                             'version\'s KINEMATIC_LABELS')
+                             "version's KINEMATIC_LABELS")
         return cls(name, names, clusters)
 
 

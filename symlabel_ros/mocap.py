@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Loaders for the expmap motion-capture text formats (CMU-Mocap, Human3.6M).
+"""
+Loaders for the expmap motion-capture text formats (CMU-Mocap, Human3.6M).
 
 Both formats are one frame a line: root position, then one exponential map per joint.
 Forward kinematics follows the datasets' own rules (row vectors, Rodrigues); the
@@ -147,12 +148,12 @@ def load_expmap(path, tree: KinematicTree, action: str = '') -> Clip:
 
 
 def cmu_tree(data_root) -> KinematicTree:
-    """The CMU-Mocap tree from the data set's skeleton.json."""
+    """Read the CMU-Mocap tree from the data set's skeleton.json."""
     return KinematicTree.from_json(Path(data_root) / 'skeleton.json', CMU_UNIT_M, 'cmu')
 
 
 def h36m_tree(skeleton_json) -> KinematicTree:
-    """The Human3.6M tree from its skeleton.json."""
+    """Read the Human3.6M tree from its skeleton.json."""
     return KinematicTree.from_json(skeleton_json, H36M_UNIT_M, 'h36m')
 
 
@@ -166,12 +167,12 @@ def read_label_file(path, num_labels: int = 11) -> np.ndarray:
 
 
 def h36m_label_names(skeleton_json) -> Sequence[str]:
-    """The authors' 11 frame-wise label names, in file order."""
+    """Return the authors' 11 frame-wise label names, in file order."""
     return tuple(json.loads(Path(skeleton_json).read_text())['labels11'])
 
 
 def load_h36m_labelled(motion_path, label_path: Optional[str], skeleton_json):
-    """A Human3.6M clip with its frame-wise labels (None when there is no label file)."""
+    """Load a Human3.6M clip with its frame-wise labels (None without a label file)."""
     clip = load_expmap(motion_path, h36m_tree(skeleton_json))
     if label_path is None:
         return clip, None

@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The heading-aligned model frame and its exact inverse.
+"""
+The heading-aligned model frame and its exact inverse.
 
 The network sees every person in a frame anchored at the ground projection of the last
 observed pelvis, turned about z so that the person faces +x. Forecasts go back to the
@@ -27,7 +28,7 @@ class ModelFrame:
 
     @classmethod
     def from_pose(cls, pose: np.ndarray) -> 'ModelFrame':
-        """The frame of [P, 17, 3] poses (usually the last observed one)."""
+        """Make the frame of [P, 17, 3] poses (usually the last observed ones)."""
         pose = np.asarray(pose, dtype=float)
         left = (pose[:, _HIPS[0]] - pose[:, _HIPS[1]]
                 + pose[:, _SHOULDERS[0]] - pose[:, _SHOULDERS[1]])

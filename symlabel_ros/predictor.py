@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The streaming seam: a person's 50 Hz history in, future joints and labels out.
+"""
+The streaming seam: a person's 50 Hz history in, future joints and labels out.
 
 The node, the rosbag analysis, the benchmarks and the evaluation all forecast through
 ``Predictor``. It moves each person into the heading-aligned model frame, runs the
@@ -19,6 +20,7 @@ from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+
 
 MODEL_FORMAT = 'symlabel_ros.model/1'
 BUNDLED_MODEL = Path(__file__).resolve().parent / 'models' / 'default.pt'
@@ -43,7 +45,7 @@ class Forecast:
 
 
 def _to_storable(value):
-    """numpy arrays become tensors (or lists of str) for torch.load(weights_only=True)."""
+    """Turn numpy arrays into tensors (or lists of str) for torch.load(weights_only=True)."""
     if isinstance(value, np.ndarray):
         if value.dtype.kind in 'US':
             return value.tolist()
@@ -119,7 +121,7 @@ class Predictor:
             net = SymLabelNet(NetConfig(**data['net_config']))
             net.load_state_dict(data['state_dict'])
         except (TypeError, RuntimeError, KeyError) as error:
-            raise ModelFileError(f'{path} does not match this version\'s network: '
+            raise ModelFileError(f"{path} does not match this version's network: "
                                  f'{error}') from None
         if device != 'cpu' and not torch.cuda.is_available():
             raise ModelFileError(f'device {device!r} requested but CUDA is not available')
@@ -130,7 +132,7 @@ class Predictor:
         return _from_storable(self.meta.get('training', {}))
 
     def check_history(self, history: np.ndarray) -> np.ndarray:
-        """The latest history_frames of a valid [P, F, 17, 3] history."""
+        """Check a [P, F, 17, 3] history and return its latest history_frames."""
         history = np.asarray(history, dtype=float)
         if history.ndim != 4 or history.shape[2:] != (NUM_JOINTS, 3):
             raise ValueError(f'history must be [persons, frames, {NUM_JOINTS}, 3], '

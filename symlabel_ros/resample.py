@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Resampling of timestamped joints of any rate to the internal 50 Hz.
+"""
+Resampling of timestamped joints of any rate to the internal 50 Hz.
 
 Short holes (NaN joints, missing frames) are interpolated; a gap longer than
 ``max_gap`` seconds splits the sequence, since interpolating across it would invent
@@ -25,7 +26,8 @@ class Segment:
 
 
 def fill_short_holes(times: np.ndarray, joints: np.ndarray, max_gap: float) -> np.ndarray:
-    """Interpolate NaN joints over time where the hole is at most max_gap seconds.
+    """
+    Interpolate NaN joints over time where the hole is at most max_gap seconds.
 
     Holes that are longer, or at either end, stay NaN.
     """
@@ -49,7 +51,8 @@ def fill_short_holes(times: np.ndarray, joints: np.ndarray, max_gap: float) -> n
 
 def resample(times, joints, rate: float = RATE_HZ, max_gap: float = 0.2,
              start: float = None) -> List[Segment]:
-    """Resample [N, J, 3] joints stamped with times [N] onto a grid at ``rate``.
+    """
+    Resample [N, J, 3] joints stamped with times [N] onto a grid at ``rate``.
 
     Frames with a joint still missing after hole filling are dropped; consecutive
     frames further apart than max_gap start a new segment. The grid starts at

@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The canonical 17-joint skeleton and the tables that map every source onto it.
+"""
+The canonical 17-joint skeleton and the tables that map every source onto it.
 
 A source is described by a table alone: for each canonical joint, either the index of
 the source joint or a {source index: weight} dict for joints that are blends (ZED's
@@ -71,7 +72,8 @@ class SkeletonSource:
         return w
 
     def to_canonical(self, joints: np.ndarray) -> np.ndarray:
-        """Map [..., num_joints, 3] source joints to [..., 17, 3] canonical joints.
+        """
+        Map [..., num_joints, 3] source joints to [..., 17, 3] canonical joints.
 
         A NaN source joint makes only the canonical joints that use it NaN.
         """
@@ -93,7 +95,7 @@ def _entry_weights(entry: TableEntry) -> Dict[int, float]:
 
 
 def _blend(a: int, b: int, t: float) -> Dict[int, float]:
-    """The point a fraction t of the way from joint a to joint b."""
+    """Weigh joints a and b for the point a fraction t of the way from a to b."""
     return {a: 1.0 - t, b: t}
 
 
@@ -103,7 +105,7 @@ _ZED_PELVIS = {8: 0.5, 11: 0.5}
 
 
 def _zed_on_spine(t: float) -> Dict[int, float]:
-    """A point a fraction t along the segment from the mid-hip point to ZED's NECK."""
+    """Weigh ZED joints for a point a fraction t from the mid-hip point to NECK."""
     return {8: 0.5 * (1.0 - t), 11: 0.5 * (1.0 - t), 1: t}
 
 

@@ -1,6 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Training of the symbolic-label forecaster (``symlabel_train``).
+"""
+Training of the symbolic-label forecaster (``symlabel_train``).
 
 Adam then SGD, as in the paper; ground-truth one-hot labels are fed to f_F and f_G;
 left/right mirroring and time scaling multiply the little CMU data there is. Progress
@@ -46,6 +47,12 @@ class TrainConfig:
     speeds: List[float] = field(default_factory=lambda: [0.85, 1.0, 1.15])
     mirror: bool = True
     yaw_jitter_deg: float = 10.0
+    # Share of windows seen from a random heading: the person then moves in any
+    # direction relative to the frame, so forecasts follow the observed path (people
+    # also walk backwards and sideways) instead of assuming forward motion.
+    any_heading_share: float = 0.0
+    # Action weights: 0 samples windows uniformly, 1 gives every action the same share.
+    action_balance: float = 0.5
     seed: int = 0
     threads: int = 2
     tcn_channels: int = 64
@@ -64,7 +71,7 @@ class TrainConfig:
 
 
 def time_scaled(joints: np.ndarray, speed: float) -> np.ndarray:
-    """The motion played ``speed`` times faster, resampled to 50 Hz."""
+    """Play the motion ``speed`` times faster, resampled to 50 Hz."""
     if speed == 1.0:
         return joints
     times = np.arange(len(joints)) / RATE_HZ / speed
@@ -96,9 +103,9 @@ class WindowSampler:
                         self.labels.append(_labels_for(scheme, seq, joints))
                         actions.append(seq.action)
         counts = np.array([len(c) - self.length + 1 for c in self.clips], dtype=float)
-        # Balance actions: weight each clip by sqrt(action windows) / action windows.
+        # An action with n windows gets a share of n ** (1 - action_balance).
         per_action = {a: counts[np.array(actions) == a].sum() for a in set(actions)}
-        weight = np.array([counts[i] / np.sqrt(per_action[a])
+        weight = np.array([counts[i] / per_action[a] ** cfg.action_balance
                            for i, a in enumerate(actions)])
         self.clip_weights = weight / weight.sum()
         self.counts = counts.astype(int)
@@ -111,7 +118,9 @@ class WindowSampler:
         joints = np.stack([self.clips[i][s:s + self.length] for i, s in zip(picks, starts)])
         ids = np.stack([self.labels[i][s:s + self.length] for i, s in zip(picks, starts)])
         frame = ModelFrame.from_pose(joints[:, cfg.history - 1])
-        frame.yaw += np.radians(self.rng.uniform(-1, 1, len(picks)) * cfg.yaw_jitter_deg)
+        jitter = self.rng.uniform(-1, 1, len(picks)) * np.radians(cfg.yaw_jitter_deg)
+        any_heading = self.rng.random(len(picks)) < cfg.any_heading_share
+        frame.yaw += np.where(any_heading, self.rng.uniform(-np.pi, np.pi, len(picks)), jitter)
         local = frame.to_model(joints.astype(float)).reshape(len(picks), self.length, -1)
         return torch.from_numpy(local.astype(np.float32)), torch.from_numpy(ids).long()
 
@@ -237,7 +246,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
 
 
 def _run_info(cfg: TrainConfig, best: dict, history: list) -> dict:
-    """What the model file records of its training run."""
+    """Describe the training run for the model file."""
     return {'config': asdict(cfg), 'best_epoch': best['epoch'],
             'validation': best['metrics'], 'history': history,
             'wall_time_s': sum(h['seconds'] for h in history)}

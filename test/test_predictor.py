@@ -35,7 +35,8 @@ def test_bundled_model_describes_itself(predictor):
 def test_forecast_shapes_and_times(predictor, walking):
     out = predictor.forecast(walking[None, :80], 50)
     assert out.poses.shape == (1, 50, 17, 3)
-    assert out.labels.shape == (1, 50) and out.label_probs.shape == (1, 50, len(predictor.label_names))
+    assert out.labels.shape == (1, 50)
+    assert out.label_probs.shape == (1, 50, len(predictor.label_names))
     assert out.observed_labels.shape == (1, 50)
     np.testing.assert_allclose(out.label_probs.sum(-1), 1.0, atol=1e-5)
     np.testing.assert_allclose(out.times[:3], [0.02, 0.04, 0.06])

@@ -9,7 +9,7 @@ from symlabel_ros.resample import fill_short_holes, resample
 
 
 def _signal(t):
-    """A smooth known motion: every coordinate a different slow sine."""
+    """Return a smooth known motion: every coordinate a different slow sine."""
     phase = np.arange(17 * 3).reshape(17, 3) * 0.1
     return np.sin(2 * np.pi * 0.5 * t[:, None, None] + phase)
 

@@ -9,8 +9,8 @@ from symlabel_ros import dataset, labels, skeleton, training
 from symlabel_ros.network import SymLabelNet
 from symlabel_ros.predictor import Predictor
 
-TINY = dict(batch_size=8, tcn_channels=16, forecaster_hidden=16, label_encoder_hidden=8,
-            pose_encoder_hidden=16, speeds=[1.0], threads=1)
+TINY = {'batch_size': 8, 'tcn_channels': 16, 'forecaster_hidden': 16,
+        'label_encoder_hidden': 8, 'pose_encoder_hidden': 16, 'speeds': [1.0], 'threads': 1}
 
 
 def test_time_scaling_changes_speed_not_path(cmu_root):
