@@ -1,0 +1,289 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Forecast analysis reports: per-horizon errors, label timelines, plots (no ROS).
+
+A ``Collector`` takes forecasts and the recording's own future batch by batch and
+keeps, per forecast, who, when, the current label and the error of every future frame
+(plus the worst few forecasts for a plot). ``write_report`` turns the resulting
+``Analysis`` into report.json, report.md and PNG plots (matplotlib figures drawn by the
+Agg canvas: no display, no pyplot state). Times are seconds from the recording's start.
+"""
+
+from dataclasses import dataclass, field
+import json
+from pathlib import Path
+from typing import Dict, List, Sequence
+
+import matplotlib
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+import numpy as np
+
+from symlabel_ros.evaluation import HORIZONS_MS
+from symlabel_ros.metrics import mpjpe
+from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros.resample import DT
+from symlabel_ros.skeleton import BONES, JOINT_INDEX
+
+WORST_COUNT = 3
+WORST_SEPARATION_S = 1.0
+WORST_BUCKET_S = WORST_SEPARATION_S / 2  # the worst forecast of each is kept in memory
+PLOTS = ('error_vs_horizon.png', 'labels_over_time.png', 'worst_forecasts.png')
+_PELVIS = JOINT_INDEX['pelvis']
+
+
+@dataclass
+class Moment:
+    """One forecast kept for the plot of the worst ones."""
+
+    person: int
+    stamp: float
+    error: float            # MPJPE over the whole horizon (m)
+    observed: np.ndarray    # [17, 3] the last observed pose
+    forecast: np.ndarray    # [H, 17, 3]
+    truth: np.ndarray       # [H, 17, 3]
+
+
+@dataclass
+class Analysis:
+    """Every forecast's stamp, person, current label and MPJPE per future frame."""
+
+    stamps: np.ndarray      # [N] s, the observation each forecast was made at
+    persons: np.ndarray     # [N] person ids
+    labels: np.ndarray      # [N] current label id (last observed frame)
+    errors: np.ndarray      # [N, H] m, NaN where the recording has no future left
+    label_names: Sequence[str]
+    step: float             # s between two forecasts of one person
+    worst: List[Moment]
+    info: Dict = field(default_factory=dict)
+
+
+class Collector:
+    """
+    Gathers forecasts batch by batch; keeps the worst one per person and half second.
+
+    Only those few forecasts stay in memory, so long recordings fit.
+    """
+
+    def __init__(self):
+        self.rows: List[tuple] = []
+        self.candidates: Dict[tuple, Moment] = {}
+
+    def add(self, stamps, persons, labels, observed, forecast, truth) -> np.ndarray:
+        """Add N forecasts [N, H, 17, 3] and their truth; return their errors [N, H]."""
+        errors = mpjpe(forecast, truth)
+        self.rows.append((np.asarray(stamps, float), np.asarray(persons, int),
+                          np.asarray(labels, int), errors))
+        for i in np.flatnonzero(np.isfinite(errors).all(axis=1)):
+            moment = Moment(int(persons[i]), float(stamps[i]), float(errors[i].mean()),
+                            observed[i], forecast[i], truth[i])
+            key = (moment.person, int(np.floor(moment.stamp / WORST_BUCKET_S)))
+            if key not in self.candidates or moment.error > self.candidates[key].error:
+                self.candidates[key] = moment
+        return errors
+
+    def worst(self) -> List[Moment]:
+        """Pick the worst forecasts with a complete future, a second apart per person."""
+        chosen: List[Moment] = []
+        for moment in sorted(self.candidates.values(), key=lambda m: -m.error):
+            if all(moment.person != other.person
+                   or abs(moment.stamp - other.stamp) >= WORST_SEPARATION_S
+                   for other in chosen):
+                chosen.append(moment)
+        return chosen[:WORST_COUNT]
+
+    def analysis(self, label_names: Sequence[str], step: float, info: Dict) -> Analysis:
+        """Everything added so far; ValueError if nothing was."""
+        if not self.rows:
+            raise ValueError('no forecasts to report')
+        stamps, persons, labels, errors = (np.concatenate(c) for c in zip(*self.rows))
+        return Analysis(stamps, persons, labels, errors, label_names, step, self.worst(),
+                        info)
+
+
+def horizon_table(errors: np.ndarray) -> List[Dict]:
+    """
+    Average the MPJPE (mm) at the standard horizons that lie within the forecast.
+
+    As in symlabel_eval: the error AT a horizon's frame (horizon / 20 ms - 1).
+    """
+    rows = []
+    for ms in HORIZONS_MS:
+        frame = int(round(ms / 1000.0 / DT))
+        if frame > errors.shape[1]:
+            continue
+        column = errors[:, frame - 1]
+        known = np.isfinite(column)
+        value = float(column[known].mean() * 1000.0) if known.any() else None
+        rows.append({'horizon_ms': ms, 'frame': frame, 'mpjpe_mm': value,
+                     'windows': int(known.sum())})
+    return rows
+
+
+def label_timeline(analysis: Analysis) -> List[Dict]:
+    """Split each person's current label into runs: person, label, start, end (s)."""
+    runs = []
+    for person in np.unique(analysis.persons):
+        mine = np.flatnonzero(analysis.persons == person)
+        mine = mine[np.argsort(analysis.stamps[mine])]
+        for chunk in np.split(mine, np.flatnonzero(np.diff(analysis.labels[mine])) + 1):
+            runs.append({'person': int(person),
+                         'label': analysis.label_names[analysis.labels[chunk[0]]],
+                         'start': float(analysis.stamps[chunk[0]]),
+                         'end': float(analysis.stamps[chunk[-1]] + analysis.step)})
+    return runs
+
+
+def label_statistics(analysis: Analysis, timeline: List[Dict]) -> Dict:
+    """Share of person-time per label and the number of label changes."""
+    counts = np.bincount(analysis.labels, minlength=len(analysis.label_names))
+    share = counts / max(counts.sum(), 1)
+    persons = {run['person'] for run in timeline}
+    return {
+        'share': {name: float(s) for name, s in zip(analysis.label_names, share)},
+        'seconds': {name: float(c * analysis.step)
+                    for name, c in zip(analysis.label_names, counts)},
+        'changes': len(timeline) - len(persons),
+    }
+
+
+def summarize(analysis: Analysis) -> Dict:
+    """Everything report.json holds."""
+    timeline = label_timeline(analysis)
+    return {
+        **analysis.info,
+        'forecasts': int(len(analysis.stamps)),
+        'persons': sorted(int(p) for p in np.unique(analysis.persons)),
+        'horizon_s': analysis.errors.shape[1] * DT,
+        'mpjpe_mm': horizon_table(analysis.errors),
+        'labels': {'names': list(analysis.label_names),
+                   **label_statistics(analysis, timeline),
+                   'timeline': timeline},
+        'worst': [{'person': m.person, 'stamp': m.stamp, 'mpjpe_mm': m.error * 1000.0}
+                  for m in analysis.worst],
+        'plots': list(PLOTS),
+    }
+
+
+def write_report(out_dir, analysis: Analysis) -> Dict:
+    """Write report.json, report.md and the plots into out_dir; return the summary."""
+    out_dir = Path(out_dir)
+    summary = summarize(analysis)
+    (out_dir / 'report.json').write_text(json.dumps(summary, indent=2) + '\n')
+    (out_dir / 'report.md').write_text(markdown(summary))
+    plot_errors(out_dir / PLOTS[0], analysis.errors)
+    plot_labels(out_dir / PLOTS[1], summary['labels'])
+    plot_worst(out_dir / PLOTS[2], analysis.worst)
+    return summary
+
+
+def _fmt(value, spec: str = '.1f') -> str:
+    return 'n/a' if value is None else format(value, spec)
+
+
+def markdown(summary: Dict) -> str:
+    """Render the summary as the human-readable report."""
+    lines = [f'# Forecast analysis of {summary.get("bag", "a recording")}', '']
+    lines += [f'- {key}: {summary[key]}' for key in
+              ('topic', 'input_format', 'frame_id', 'duration_s', 'input_messages',
+               'input_problems', 'stride', 'model', 'device', 'speed_frames_per_s')
+              if key in summary]
+    lines += [f'- forecasts: {summary["forecasts"]} of persons {summary["persons"]}, '
+              f'horizon {summary["horizon_s"]:.2f} s', '',
+              "## MPJPE against the recording's own future", '',
+              '| horizon (ms) | MPJPE (mm) | forecasts |', '| ---: | ---: | ---: |']
+    lines += [f'| {r["horizon_ms"]} | {_fmt(r["mpjpe_mm"])} | {r["windows"]} |'
+              for r in summary['mpjpe_mm']]
+    labels = summary['labels']
+    lines += ['', '## Labels', '', f'{labels["changes"]} label changes.', '',
+              '| label | share | seconds |', '| --- | ---: | ---: |']
+    lines += [f'| {name} | {labels["share"][name]:.1%} | {labels["seconds"][name]:.2f} |'
+              for name in labels['names'] if labels['share'][name] > 0.0]
+    lines += ['', '### Timeline', '', '| person | label | from (s) | to (s) |',
+              '| ---: | --- | ---: | ---: |']
+    lines += [f'| {r["person"]} | {r["label"]} | {r["start"]:.2f} | {r["end"]:.2f} |'
+              for r in labels['timeline']]
+    lines += ['', '## Worst forecasts', '', '| person | stamp (s) | MPJPE over the horizon (mm) |',
+              '| ---: | ---: | ---: |']
+    lines += [f'| {w["person"]} | {w["stamp"]:.2f} | {w["mpjpe_mm"]:.1f} |'
+              for w in summary['worst']]
+    lines += [''] + [f'![{name}]({name})' for name in summary['plots']]
+    return '\n'.join(lines) + '\n'
+
+
+def plot_errors(path, errors: np.ndarray) -> None:
+    """MPJPE against the horizon, every 50 Hz frame, standard horizons marked."""
+    known = np.isfinite(errors)
+    counts = known.sum(axis=0)
+    mean = np.where(counts > 0, np.where(known, errors, 0.0).sum(axis=0)
+                    / np.maximum(counts, 1), np.nan) * 1000.0
+    times_ms = np.arange(1, errors.shape[1] + 1) * DT * 1000.0
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
+    ax.plot(times_ms, mean, color='tab:blue')
+    for row in horizon_table(errors):
+        if row['mpjpe_mm'] is not None:
+            ax.plot(row['horizon_ms'], row['mpjpe_mm'], 'o', color='tab:red')
+            ax.annotate(f'{row["mpjpe_mm"]:.0f}', (row['horizon_ms'], row['mpjpe_mm']),
+                        textcoords='offset points', xytext=(0, 6), ha='center')
+    ax.set(xlabel='horizon (ms)', ylabel='MPJPE (mm)', title='Error against horizon')
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def plot_labels(path, labels: Dict) -> None:
+    """Plot the current label of each person over time as coloured bands."""
+    names = labels['names']
+    colours = matplotlib.colormaps['tab20'].resampled(max(len(names), 1))
+    persons = sorted({run['person'] for run in labels['timeline']})
+    fig = Figure(figsize=(8, 1.0 + 0.6 * max(len(persons), 1)))
+    ax = fig.subplots()
+    for row, person in enumerate(persons):
+        for run in (r for r in labels['timeline'] if r['person'] == person):
+            ax.broken_barh([(run['start'], run['end'] - run['start'])], (row - 0.4, 0.8),
+                           color=colours(names.index(run['label'])))
+    used = [n for n in names if labels['share'][n] > 0.0]
+    ax.legend(handles=[Rectangle((0, 0), 1, 1, color=colours(names.index(n)))
+                       for n in used], labels=used, loc='upper left',
+              bbox_to_anchor=(1.0, 1.0), fontsize='small')
+    ax.set_yticks(range(len(persons)), [f'person {p}' for p in persons])
+    ax.set(xlabel="time since the recording's start (s)", title='Current label over time')
+    _save(fig, path)
+
+
+def plot_worst(path, worst: Sequence[Moment]) -> None:
+    """
+    Forecast (red) against truth (black) of the worst forecasts.
+
+    Top: the pelvis path seen from above; bottom: the skeleton at the end of the
+    horizon seen from the side; both in the person's heading-aligned frame.
+    """
+    columns = max(len(worst), 1)
+    fig = Figure(figsize=(4 * columns, 7))
+    axes = fig.subplots(2, columns, squeeze=False)
+    for (top, side), moment in zip(axes.T, worst):
+        frame = ModelFrame.from_pose(moment.observed[None])
+        for poses, colour, name in ((moment.truth, 'black', 'truth'),
+                                    (moment.forecast, 'tab:red', 'forecast')):
+            local = frame.to_model(poses[None])[0]
+            top.plot(local[:, _PELVIS, 0], local[:, _PELVIS, 1], color=colour, label=name)
+            for bone in BONES:
+                side.plot(local[-1, list(bone), 0], local[-1, list(bone), 2], color=colour)
+        top.set(title=f'person {moment.person} at {moment.stamp:.2f} s ('
+                f'{moment.error * 1000:.0f} mm)', xlabel='forward (m)', ylabel='left (m)')
+        top.axis('equal')
+        top.legend(fontsize='small')
+        side.set(title=f'at +{len(moment.forecast) * DT:.2f} s', xlabel='forward (m)',
+                 ylabel='up (m)')
+        side.axis('equal')
+    if not worst:
+        axes[0, 0].text(0.5, 0.5, 'no forecast with a complete future', ha='center')
+    _save(fig, path)
+
+
+def _save(fig: Figure, path) -> None:
+    FigureCanvasAgg(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)

@@ -1,0 +1,408 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+``symlabel_bag``: rosbag2 files from dataset clips, and forecast analysis of bags.
+
+``make`` writes a dataset clip as a skeleton topic (k4a_markers or pose_array).
+``analyze`` feeds a bag's skeleton topic through the node's per-person 50 Hz tracking
+and the Predictor, writes what the live node would publish into DIR/forecast.bag, and
+reports the error against the recording's own future and the labels over time.
+
+Messages are rclpy messages, built by the node's builders and (de)serialised with
+rclpy.serialization; rosbags only stores the CDR bytes (sqlite3 or MCAP). Bad bags
+and bad arguments end with a message and exit code 2.
+"""
+
+import argparse
+from collections import Counter
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+import shutil
+import sys
+import time
+from typing import Dict, Iterator, List, Sequence, Tuple
+
+import numpy as np
+from rclpy.serialization import serialize_message
+from rclpy.time import Time
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_typestore, Stores
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import String
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from symlabel_ros import data, report
+from symlabel_ros.mocap import DataFileError
+from symlabel_ros.predictor import ModelFileError, Predictor
+from symlabel_ros.resample import DT, RATE_HZ
+from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
+                                     persons_refusal, read_messages,
+                                     skeleton_connection, type_name)
+from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+from symlabel_ros.tracking import PersonTracks, RESETS
+
+TYPESTORE = getattr(Stores, 'ROS2_KILTED', Stores.ROS2_JAZZY)
+STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
+START_NS = 1_700_000_000 * 10 ** 9  # stamp of a made bag's first frame, on the 50 Hz grid
+NODE = '/symlabel'
+OUTPUTS = {f'{NODE}/forecast/points': PointCloud2,
+           f'{NODE}/forecast/trajectory': MultiDOFJointTrajectory,
+           f'{NODE}/labels': String, f'{NODE}/markers': MarkerArray}
+FORECAST_BAG = 'forecast.bag'
+REPORT_FILES = ('report.json', 'report.md') + report.PLOTS
+BATCH_PERSONS = 256
+EXIT_BAD_INPUT = 2
+
+
+class BagWriter:
+    """A rosbag2 of rclpy messages: rosbags writes the CDR bytes rclpy serialises."""
+
+    def __init__(self, path, storage: str = 'mcap'):
+        self.writer = Writer(Path(path), version=9, storage_plugin=STORAGES[storage])
+        self.typestore = get_typestore(TYPESTORE)
+        self.connections = {}
+
+    def __enter__(self) -> 'BagWriter':
+        self.writer.open()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.writer.close()
+
+    def write(self, topic: str, stamp_ns: int, msg) -> None:
+        if topic not in self.connections:
+            self.connections[topic] = self.writer.add_connection(
+                topic, type_name(type(msg)), typestore=self.typestore)
+        self.writer.write(self.connections[topic], stamp_ns, serialize_message(msg))
+
+
+def stamp_ns(header) -> int:
+    return Time.from_msg(header.stamp).nanoseconds
+
+
+# --- make -----------------------------------------------------------------------------
+
+def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
+         rate: float = None, topic: str = '/skeletons', frame_id: str = 'world') -> int:
+    """Write a CMU clip as a skeleton topic; return the number of messages."""
+    stream = ClipStream.from_clip(data.load_cmu_clip(clip), fmt, persons, rate)
+    with BagWriter(output, storage) as bag:
+        for index, t in enumerate(stream.times):
+            ns = START_NS + int(round(t * 1e9))
+            bag.write(topic, ns, stream.message(index, ns, frame_id))
+    return len(stream.times)
+
+
+# --- analyze: tracking ------------------------------------------------------------------
+
+def decode(reader, connection, fmt: str) -> Iterator[messages.Observation]:
+    """Observations of the skeleton topic, decoded as the node decodes them."""
+    convert = messages.from_k4a_markers
+    if fmt == 'pose_array':
+        convert = partial(messages.from_pose_array,
+                          layout=messages.PoseArrayLayout(JOINT_NAMES))
+    for _, msg in read_messages(reader, connection):
+        yield convert(msg)
+
+
+@dataclass
+class Event:
+    """One input message: its header, the persons due then and the persons gone."""
+
+    header: object
+    ids: Tuple[int, ...]
+    keys: List[tuple]          # (grid origin, person) of each due person
+    frames: np.ndarray         # [P] grid index of each due person's newest frame
+    grid_times: np.ndarray     # [P] s
+    observed: np.ndarray       # [P, 17, 3] the last raw sample
+    vanished: List[int]
+
+
+class FrameStore:
+    """Every 50 Hz frame the tracker made, by (grid origin, person) and grid index."""
+
+    def __init__(self):
+        self.frames: Dict[tuple, Dict[int, np.ndarray]] = {}
+
+    def add(self, key: tuple, last: int, history: np.ndarray) -> None:
+        track = self.frames.setdefault(key, {})
+        for offset, frame in enumerate(history):
+            track[last - len(history) + 1 + offset] = frame
+
+    def window(self, key: tuple, first: int, count: int) -> np.ndarray:
+        """Frames first..first+count-1 [count, 17, 3], NaN where there is none."""
+        track = self.frames[key]
+        nan = np.full((NUM_JOINTS, 3), np.nan)
+        return np.stack([track.get(k, nan) for k in range(first, first + count)])
+
+
+@dataclass
+class Tracked:
+    """The due states and 50 Hz frames of a whole recording."""
+
+    events: List[Event]
+    store: FrameStore
+    inputs: int
+    first_ns: int
+    last_ns: int
+    frame_id: str
+    problems: Counter   # what the node would count: dropped, filled, reset inputs
+
+
+def track(observations, tracks: PersonTracks) -> Tracked:
+    """Run the node's input handling (SymlabelNode._ingest) over every observation."""
+    events, store, inputs, stamps, problems = [], FrameStore(), 0, [], Counter()
+    for observation in observations:
+        inputs += 1
+        problems.update(observation.rejected)
+        if observation.header is None:
+            continue
+        header = observation.header
+        stamp = messages.stamp_seconds(header.stamp)
+        stamps.append(stamp_ns(header))
+        vanished = tracks.set_frame(header.frame_id)
+        for person_id, joints in observation.bodies.items():
+            reasons = tracks.add(person_id, stamp, joints).reasons
+            problems.update(reason.value for reason in reasons)
+            if set(reasons) & set(RESETS):
+                vanished.append(person_id)
+        vanished += tracks.expire(stamp)
+        due = tracks.take_due()
+        frames = np.round((due.times - (tracks.origin or 0.0)) / DT).astype(int)
+        keys = [(tracks.origin, pid) for pid in due.ids]
+        for key, last, history in zip(keys, frames, due.history):
+            store.add(key, last, history)
+        if due.ids or vanished:
+            events.append(Event(header, due.ids, keys, frames, due.times, due.observed,
+                                vanished))
+    return Tracked(events, store, inputs, min(stamps, default=0), max(stamps, default=0),
+                   tracks.frame_id, problems)
+
+
+# --- analyze: forecasting ---------------------------------------------------------------
+
+@dataclass
+class Settings:
+    """What analyze forecasts with."""
+
+    predictor: Predictor
+    horizon_frames: int
+
+    @property
+    def horizon(self) -> float:
+        return self.horizon_frames * DT
+
+
+def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> Dict:
+    """Build what the node publishes for one due state (as SymlabelNode._publish)."""
+    header, poses = event.header, forecast.poses[rows]
+    ahead = forecast.times[None] + (event.grid_times
+                                    - messages.stamp_seconds(header.stamp))[:, None]
+    names = settings.predictor.label_names
+    lines = [messages.label_line(pid, names, observed[-1], future, times)
+             for pid, observed, future, times in
+             zip(event.ids, forecast.observed_labels[rows], forecast.labels[rows], ahead)]
+    return {
+        f'{NODE}/forecast/points': messages.forecast_cloud(
+            header, event.ids, poses, ahead, forecast.labels[rows]),
+        f'{NODE}/forecast/trajectory': messages.forecast_trajectory(
+            header, event.ids, poses, ahead.max(axis=0)),
+        f'{NODE}/labels': messages.labels_message(lines),
+        f'{NODE}/markers': markers.forecast_markers(
+            header, event.ids, event.observed, poses, settings.horizon, lines),
+    }
+
+
+def batches(events: Sequence[Event], size: int) -> Iterator[List[Event]]:
+    """Consecutive events with about ``size`` persons together."""
+    batch: List[Event] = []
+    for event in events:
+        batch.append(event)
+        if sum(len(e.ids) for e in batch) >= size:
+            yield batch
+            batch = []
+    if batch:
+        yield batch
+
+
+class Progress:
+    """A one-line progress bar on stderr, when stderr is a terminal."""
+
+    def __init__(self, total: int, what: str):
+        self.total, self.what = total, what
+        self.start = self.shown = time.monotonic()
+        self.live = sys.stderr.isatty()
+
+    def update(self, done: int) -> None:
+        now = time.monotonic()
+        if self.live and (now - self.shown > 0.2 or done == self.total):
+            self.shown = now
+            share = done / max(self.total, 1)
+            bar = '#' * int(30 * share)
+            print(f'\r{self.what} [{bar:<30}] {done}/{self.total} {now - self.start:.0f} s',
+                  end='\n' if done == self.total else '', file=sys.stderr, flush=True)
+
+
+def predict(batch: List[Event], store: FrameStore, settings: Settings):
+    """Histories [P, t, 17, 3] of the due persons of a batch and their Forecast."""
+    history = settings.predictor.history_frames
+    windows = [store.window(key, last - history + 1, history)
+               for event in batch for key, last in zip(event.keys, event.frames)]
+    if not windows:
+        return None, None
+    histories = np.stack(windows)
+    return histories, settings.predictor.forecast(histories, settings.horizon_frames)
+
+
+def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report.Collector:
+    """Forecast every due state in batches; write the node's messages; collect errors."""
+    collector = report.Collector()
+    progress = Progress(sum(len(e.ids) for e in tracked.events), 'forecasting')
+    done = 0
+    for batch in batches(tracked.events, BATCH_PERSONS):
+        histories, forecast = predict(batch, tracked.store, settings)
+        row = 0
+        for event in batch:
+            ns = stamp_ns(event.header)
+            if event.vanished:
+                bag.write(f'{NODE}/markers', ns,
+                          markers.deleted_markers(event.header, event.vanished))
+            if not event.ids:
+                continue
+            rows = slice(row, row + len(event.ids))
+            for topic, msg in output_messages(event, forecast, settings, rows).items():
+                bag.write(topic, ns, msg)
+            truth = np.stack([tracked.store.window(key, last + 1, settings.horizon_frames)
+                              for key, last in zip(event.keys, event.frames)])
+            collector.add(np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9),
+                          event.ids, forecast.observed_labels[rows, -1], histories[rows, -1],
+                          forecast.poses[rows], truth)
+            row = rows.stop
+        done += row
+        progress.update(done)
+    return collector
+
+
+def prepare_output(out_dir: Path, force: bool) -> None:
+    """Create out_dir; an existing one only with force, and then only our files go."""
+    if out_dir.exists() and not force:
+        raise BagError(f'{out_dir} exists; use --force to replace the analysis in it')
+    if out_dir.exists() and not out_dir.is_dir():
+        raise BagError(f'{out_dir} exists and is not a directory')
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shutil.rmtree(out_dir / FORECAST_BAG, ignore_errors=True)
+    for name in REPORT_FILES:
+        (out_dir / name).unlink(missing_ok=True)
+
+
+def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
+    """(predictor, tracked, topic, input format): the bag checked before the model loads."""
+    reader = open_bag(path)
+    try:
+        connection = skeleton_connection(reader, topic, fmt)
+        fmt = next(f for f, cls in FORMATS.items() if MSG_TYPES[cls] == connection.msgtype)
+        predictor = Predictor.load(model, device)
+        tracks = PersonTracks(predictor.history_frames, predict_every=stride)
+        tracked = track(decode(reader, connection, fmt), tracks)
+    finally:
+        reader.close()
+    if not any(e.ids for e in tracked.events):
+        raise BagError(f'{path}: nothing to forecast: no person was tracked for '
+                       f'{predictor.history_frames} frames '
+                       f'({predictor.history_frames * DT:.2f} s) in a row')
+    return predictor, tracked, connection.topic, fmt
+
+
+def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
+            horizon: float = 1.0, force: bool = False, model: str = None,
+            device: str = 'cpu') -> Dict:
+    """Analyse a bag into output/; return the report's summary."""
+    start = time.monotonic()
+    predictor, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device, stride)
+    output = Path(output)
+    prepare_output(output, force)
+    with BagWriter(output / FORECAST_BAG) as writer:
+        collector = forecast_all(tracked, Settings(predictor, int(round(horizon * RATE_HZ))),
+                                 writer)
+    wall = time.monotonic() - start
+    forecasts = sum(len(e.ids) for e in tracked.events)
+    info = {'bag': str(bag), 'topic': topic, 'input_format': fmt,
+            'frame_id': tracked.frame_id, 'start_stamp': tracked.first_ns * 1e-9,
+            'duration_s': round((tracked.last_ns - tracked.first_ns) * 1e-9, 3),
+            'input_messages': tracked.inputs, 'input_problems': dict(tracked.problems),
+            'stride': stride,
+            'history_frames': predictor.history_frames,
+            'model': str(model or 'bundled'), 'device': device, 'wall_s': round(wall, 2),
+            'speed_frames_per_s': round(forecasts / wall, 1)}
+    analysis = collector.analysis(predictor.label_names, stride * DT, info)
+    return report.write_report(output, analysis)
+
+
+def parse_args(argv: Sequence[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog='symlabel_bag',
+                                     description=__doc__.strip().split('\n\n')[0])
+    commands = parser.add_subparsers(dest='command', required=True)
+    maker = commands.add_parser('make', help='write a rosbag2 from a dataset clip')
+    maker.add_argument('clip', help='CMU expmap .txt (e.g. the bundled '
+                                    'symlabel_ros/data/walking_1.txt)')
+    maker.add_argument('--output', required=True, help='bag to write (must not exist)')
+    maker.add_argument('--format', choices=sorted(FORMATS), default='k4a_markers')
+    maker.add_argument('--persons', type=int, default=1)
+    maker.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
+    maker.add_argument('--rate', type=float, help='resample to this many Hz '
+                                                  "(default: the clip's own rate)")
+    maker.add_argument('--topic', default='/skeletons')
+    analyzer = commands.add_parser('analyze', help='forecast a bag and report')
+    analyzer.add_argument('bag')
+    analyzer.add_argument('--topic', help='skeleton topic (default: the only one)')
+    analyzer.add_argument('--input-format', choices=sorted(FORMATS),
+                          help="default: from the topic's message type")
+    analyzer.add_argument('--output', required=True, metavar='DIR')
+    analyzer.add_argument('--stride', type=int, default=1,
+                          help='forecast every n-th 50 Hz frame (predict_every)')
+    analyzer.add_argument('--horizon', type=float, default=1.0, help='s (0.1-4.0)')
+    analyzer.add_argument('--model', help='model file (default: the bundled weights)')
+    analyzer.add_argument('--device', choices=('cpu', 'cuda'), default='cpu')
+    analyzer.add_argument('--force', action='store_true',
+                          help='replace an earlier analysis in DIR')
+    args = parser.parse_args(argv)
+    if args.command == 'make' and persons_refusal(args.format, args.persons):
+        parser.error(persons_refusal(args.format, args.persons))
+    if args.command == 'analyze' and not (0.1 <= args.horizon <= 4.0
+                                          and 1 <= args.stride <= args.horizon * RATE_HZ):
+        parser.error('need 0.1 <= --horizon <= 4.0 and 1 <= --stride <= horizon * 50')
+    return args
+
+
+def main(argv: Sequence[str] = None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        if args.command == 'make':
+            if Path(args.output).exists():
+                raise BagError(f'{args.output} exists')
+            count = make(args.clip, args.output, args.format, args.persons, args.storage,
+                         args.rate, args.topic)
+            print(f'wrote {count} messages on {args.topic} to {args.output}')
+        else:
+            summary = analyze(args.bag, args.output, args.topic, args.input_format,
+                              args.stride, args.horizon, args.force, args.model,
+                              args.device)
+            print_summary(summary, args.output)
+    except (BagError, ModelFileError, DataFileError, OSError) as error:
+        print(f'symlabel_bag: {error}', file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return 0
+
+
+def print_summary(summary: Dict, output) -> None:
+    errors = ', '.join(f'{r["horizon_ms"]} ms {r["mpjpe_mm"]:.0f}' for r in summary['mpjpe_mm']
+                       if r['mpjpe_mm'] is not None)
+    print(f'{summary["forecasts"]} forecasts at {summary["speed_frames_per_s"]:.0f} '
+          f'frames/s; MPJPE (mm): {errors}; report in {output}/report.md')
+
+
+if __name__ == '__main__':
+    sys.exit(main())
