@@ -1,0 +1,73 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Launch the symlabel node with its parameter file, and RViz2 on request.
+
+  ros2 launch symlabel_ros symlabel.launch.py skeletons:=/body_tracking_data rviz:=true
+
+An empty input_format, horizon or warmup keeps the value of the config file (warmup:
+else the model's own default).
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+PACKAGE = 'symlabel_ros'
+# Launch arguments are strings; these become typed parameter overrides when not empty.
+TYPED_OVERRIDES = (('input_format', str), ('horizon', float), ('warmup', int))
+
+
+def _arguments(share: str):
+    return [
+        DeclareLaunchArgument('skeletons', default_value='skeletons',
+                              description='skeleton input topic (remaps skeletons)'),
+        DeclareLaunchArgument('input_format', default_value='',
+                              description='k4a_markers or pose_array; empty: from config'),
+        DeclareLaunchArgument('config',
+                              default_value=os.path.join(share, 'config', 'symlabel.yaml'),
+                              description='parameter file of the node'),
+        DeclareLaunchArgument('horizon', default_value='',
+                              description='seconds forecast ahead; empty: from config'),
+        DeclareLaunchArgument('warmup', default_value='',
+                              description='warm-up frames; empty: from config or the model'),
+        DeclareLaunchArgument('use_sim_time', default_value='false',
+                              description='use /clock time (rosbag play --clock)'),
+        DeclareLaunchArgument('rviz', default_value='false',
+                              description='start RViz2 with config/symlabel.rviz'),
+    ]
+
+
+def _overrides(context) -> dict:
+    """Typed parameters from the launch arguments that were given."""
+    def value(name):
+        return LaunchConfiguration(name).perform(context)
+    overrides = {'use_sim_time': value('use_sim_time').lower() in ('true', '1')}
+    for name, cast in TYPED_OVERRIDES:
+        if value(name):
+            overrides[name] = cast(value(name))
+    return overrides
+
+
+def _nodes(context, share: str):
+    overrides = _overrides(context)
+    return [
+        Node(package=PACKAGE, executable='symlabel_node', name='symlabel', output='screen',
+             parameters=[LaunchConfiguration('config'), overrides],
+             remappings=[('skeletons', LaunchConfiguration('skeletons'))]),
+        Node(package='rviz2', executable='rviz2', name='rviz2', output='screen',
+             arguments=['-d', os.path.join(share, 'config', 'symlabel.rviz')],
+             parameters=[{'use_sim_time': overrides['use_sim_time']}],
+             condition=IfCondition(LaunchConfiguration('rviz'))),
+    ]
+
+
+def generate_launch_description():
+    share = get_package_share_directory(PACKAGE)
+    return LaunchDescription(_arguments(share) + [
+        OpaqueFunction(function=_nodes, kwargs={'share': share})])

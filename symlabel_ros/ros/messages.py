@@ -1,0 +1,248 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Skeleton messages in, forecast messages out.
+
+Inputs are read with plain attribute access, so the adapters work on rclpy messages
+and on messages deserialised by rosbags alike. Outputs are rclpy messages built from
+numpy arrays; the PointCloud2 layout is ``CLOUD_DTYPE``, which numpy reads back without
+copying (``cloud_array``).
+"""
+
+from dataclasses import dataclass, field
+from typing import Dict, Mapping, Sequence
+
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, Pose, PoseArray, Transform, Vector3
+import numpy as np
+from sensor_msgs.msg import PointCloud2, PointField
+from std_msgs.msg import ColorRGBA, Header, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
+
+from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, SOURCES
+
+K4A = SOURCES['k4abt']
+K4A_ID_STRIDE = 100  # marker id = body_id * 100 + joint index (Azure Kinect ROS driver)
+BAD_MARKER_ID = 'bad_marker_id'
+WRONG_JOINT_COUNT = 'wrong_joint_count'
+_MARKER_ADD = 0
+
+CLOUD_DTYPE = np.dtype({
+    'names': ['x', 'y', 'z', 't', 'person', 'joint', 'label'],
+    'formats': ['<f4', '<f4', '<f4', '<f4', '<u4', '<u2', 'u1'],
+    'offsets': [0, 4, 8, 12, 16, 20, 22],
+    'itemsize': 24,
+})
+_POINT_FIELD_TYPES = {
+    np.dtype('<f4'): PointField.FLOAT32, np.dtype('<f8'): PointField.FLOAT64,
+    np.dtype('<u4'): PointField.UINT32, np.dtype('<u2'): PointField.UINT16,
+    np.dtype('u1'): PointField.UINT8, np.dtype('<i4'): PointField.INT32,
+    np.dtype('<i2'): PointField.INT16, np.dtype('i1'): PointField.INT8,
+}
+_NUMPY_TYPES = {code: dtype for dtype, code in _POINT_FIELD_TYPES.items()}
+
+# Joints k4abt has and the canonical skeleton lacks sit at their nearest canonical joint.
+_K4A_NEAREST = {
+    'CLAVICLE_LEFT': 'neck', 'HAND_LEFT': 'l_wrist', 'HANDTIP_LEFT': 'l_wrist',
+    'THUMB_LEFT': 'l_wrist', 'CLAVICLE_RIGHT': 'neck', 'HAND_RIGHT': 'r_wrist',
+    'HANDTIP_RIGHT': 'r_wrist', 'THUMB_RIGHT': 'r_wrist', 'FOOT_LEFT': 'l_ankle',
+    'FOOT_RIGHT': 'r_ankle', 'NOSE': 'head', 'EYE_LEFT': 'head', 'EAR_LEFT': 'head',
+    'EYE_RIGHT': 'head', 'EAR_RIGHT': 'head',
+}
+
+
+def _k4a_from_canonical() -> np.ndarray:
+    """Canonical joint index for each of the 32 k4abt joints."""
+    index = [JOINT_INDEX[_K4A_NEAREST[name]] if name in _K4A_NEAREST else None
+             for name in K4ABT_JOINT_NAMES]
+    for canonical, k4a in enumerate(K4A.table):
+        index[k4a] = canonical
+    return np.array(index)
+
+
+K4A_FROM_CANONICAL = _k4a_from_canonical()
+
+
+@dataclass
+class Observation:
+    """One input message: header, person id -> [17, 3] joints (NaN = unseen), rejects."""
+
+    header: object = None
+    bodies: Dict[int, np.ndarray] = field(default_factory=dict)
+    rejected: Dict[str, int] = field(default_factory=dict)
+
+
+def stamp_seconds(stamp) -> float:
+    """Convert a builtin_interfaces/Time (or anything with sec, nanosec) to seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def make_header(frame_id: str, seconds: float) -> Header:
+    """Make a header stamped at ``seconds``."""
+    sec = int(np.floor(seconds))
+    nanosec = min(int(round((seconds - sec) * 1e9)), 999999999)
+    return Header(frame_id=frame_id, stamp=Time(sec=sec, nanosec=nanosec))
+
+
+def _duration(seconds: float) -> Duration:
+    nanoseconds = int(round(seconds * 1e9))
+    return Duration(sec=nanoseconds // 1000000000, nanosec=nanoseconds % 1000000000)
+
+
+def _position(pose) -> tuple:
+    p = pose.position
+    return (p.x, p.y, p.z)
+
+
+# --- inputs ----------------------------------------------------------------------------
+
+def from_k4a_markers(msg) -> Observation:
+    """
+    Read the bodies of an Azure Kinect body_tracking_data MarkerArray.
+
+    Markers with a negative id or a joint index beyond the 32 k4abt joints are counted
+    as bad and skipped; joints a body lacks are NaN.
+    """
+    joints: Dict[int, np.ndarray] = {}
+    header, bad = None, 0
+    for marker in msg.markers:
+        if marker.action != _MARKER_ADD:
+            continue
+        body, joint = divmod(marker.id, K4A_ID_STRIDE)
+        if marker.id < 0 or joint >= K4A.num_joints:
+            bad += 1
+            continue
+        header = header or marker.header
+        body_joints = joints.setdefault(body, np.full((K4A.num_joints, 3), np.nan))
+        body_joints[joint] = _position(marker.pose)
+    bodies = {body: K4A.to_canonical(x) for body, x in joints.items()}
+    return Observation(header, bodies, {BAD_MARKER_ID: bad} if bad else {})
+
+
+class PoseArrayLayout:
+    """
+    Where each canonical joint sits in a PoseArray whose poses follow joint_names.
+
+    Every canonical joint must be named exactly once; other names are poses to ignore.
+    """
+
+    def __init__(self, joint_names: Sequence[str]):
+        names = list(joint_names)
+        missing = [n for n in JOINT_NAMES if names.count(n) != 1]
+        if missing:
+            raise ValueError('joint_names must name each canonical joint exactly once; '
+                             f'check: {", ".join(missing)}')
+        self.count = len(names)
+        self.index = np.array([names.index(n) for n in JOINT_NAMES])
+
+
+def from_pose_array(msg, layout: PoseArrayLayout, person_id: int = 0) -> Observation:
+    """Read the one person of a PoseArray (orientations ignored); reject a wrong count."""
+    if len(msg.poses) != layout.count:
+        return Observation(msg.header, {}, {WRONG_JOINT_COUNT: 1})
+    positions = np.array([_position(pose) for pose in msg.poses], dtype=float)
+    return Observation(msg.header, {person_id: positions[layout.index]})
+
+
+# --- outputs ---------------------------------------------------------------------------
+
+def forecast_cloud(header: Header, person_ids: Sequence[int], poses: np.ndarray,
+                   times: np.ndarray, labels: np.ndarray) -> PointCloud2:
+    """
+    Build one point per (person, future frame, joint) of poses [P, H, 17, 3].
+
+    ``times`` [P, H] are seconds ahead of the header stamp, ``labels`` [P, H] label ids.
+    """
+    persons, frames, joints = poses.shape[:3]
+    shape = (persons, frames, joints)
+    points = np.empty(shape, dtype=CLOUD_DTYPE)
+    for axis, name in enumerate('xyz'):
+        points[name] = poses[..., axis]
+    points['t'] = np.broadcast_to(np.asarray(times)[:, :, None], shape)
+    points['person'] = np.broadcast_to(np.asarray(person_ids)[:, None, None], shape)
+    points['joint'] = np.broadcast_to(np.arange(joints), shape)
+    points['label'] = np.broadcast_to(np.asarray(labels)[:, :, None], shape)
+    fields = [PointField(name=name, offset=CLOUD_DTYPE.fields[name][1],
+                         datatype=_POINT_FIELD_TYPES[CLOUD_DTYPE.fields[name][0]], count=1)
+              for name in CLOUD_DTYPE.names]
+    return PointCloud2(header=header, height=1, width=points.size, fields=fields,
+                       is_bigendian=False, point_step=CLOUD_DTYPE.itemsize,
+                       row_step=CLOUD_DTYPE.itemsize * points.size, is_dense=True,
+                       data=points.tobytes())
+
+
+def cloud_array(msg) -> np.ndarray:
+    """Return the points of a PointCloud2 as a structured array (a view of its data)."""
+    dtype = np.dtype({
+        'names': [f.name for f in msg.fields],
+        'formats': [_NUMPY_TYPES[f.datatype] for f in msg.fields],
+        'offsets': [f.offset for f in msg.fields],
+        'itemsize': msg.point_step,
+    })
+    return np.frombuffer(msg.data, dtype=dtype, count=msg.width * msg.height)
+
+
+def forecast_trajectory(header: Header, person_ids: Sequence[int], poses: np.ndarray,
+                        times: np.ndarray) -> MultiDOFJointTrajectory:
+    """Build joints "<person>/<joint>", one point per future frame ``times`` [H] s ahead."""
+    names = [f'{pid}/{joint}' for pid in person_ids for joint in JOINT_NAMES]
+    frames = np.swapaxes(poses, 0, 1).reshape(poses.shape[1], -1, 3)
+    points = [MultiDOFJointTrajectoryPoint(
+        transforms=[Transform(translation=Vector3(x=x, y=y, z=z)) for x, y, z in frame],
+        time_from_start=_duration(t)) for frame, t in zip(frames.tolist(), times)]
+    return MultiDOFJointTrajectory(header=header, joint_names=names, points=points)
+
+
+def label_line(person_id: int, label_names: Sequence[str], current: int,
+               future: Sequence[int], times: Sequence[float], max_changes: int = 3) -> str:
+    """Write '7: walking -> standing in 0.64 s': current label, forecast changes."""
+    parts = [f'{person_id}: {label_names[current]}']
+    previous = current
+    for label, t in zip(future, times):
+        if label != previous and len(parts) <= max_changes:
+            parts.append(f'{label_names[label]} in {t:.2f} s')
+        previous = label
+    return ' -> '.join(parts)
+
+
+def labels_message(lines: Sequence[str]) -> String:
+    """Build the labels String: one line per person."""
+    return String(data='\n'.join(lines))
+
+
+def diagnostics(header: Header, name: str, level: bytes, message: str,
+                values: Mapping[str, object]) -> DiagnosticArray:
+    """Build a DiagnosticArray with one status of key/value pairs."""
+    status = DiagnosticStatus(level=level, name=name, message=message, hardware_id=name,
+                              values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    return DiagnosticArray(header=header, status=[status])
+
+
+# --- skeleton messages from canonical joints (replay tool, tests) -----------------------
+
+def k4a_markers(header: Header, bodies: Mapping[int, np.ndarray],
+                lifetime: float = 0.25) -> MarkerArray:
+    """Build an Azure Kinect body_tracking_data MarkerArray of canonical [17, 3] bodies."""
+    markers = []
+    for body, joints in bodies.items():
+        k4a = np.asarray(joints, dtype=float)[K4A_FROM_CANONICAL]
+        markers.extend(
+            Marker(header=header, id=body * K4A_ID_STRIDE + j, type=Marker.SPHERE,
+                   action=Marker.ADD, pose=Pose(position=Point(x=x, y=y, z=z)),
+                   scale=Vector3(x=0.05, y=0.05, z=0.05),
+                   color=ColorRGBA(r=0.2, g=0.8, b=0.2, a=1.0),
+                   lifetime=_duration(lifetime))
+            for j, (x, y, z) in enumerate(k4a.tolist()))
+    return MarkerArray(markers=markers)
+
+
+def pose_array(header: Header, joints: np.ndarray,
+               joint_names: Sequence[str] = JOINT_NAMES) -> PoseArray:
+    """Build a PoseArray of canonical [17, 3] joints in the order of ``joint_names``."""
+    layout = PoseArrayLayout(joint_names)
+    positions = np.zeros((layout.count, 3))
+    positions[layout.index] = joints
+    return PoseArray(header=header, poses=[Pose(position=Point(x=x, y=y, z=z))
+                                           for x, y, z in positions.tolist()])

@@ -1,0 +1,368 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The ``symlabel`` node: tracked skeletons in, forecast poses, labels and markers out.
+
+Input callbacks only update the per-person histories, so they never fall behind; a
+guard condition wakes the inference callback (its own callback group), which forecasts
+the newest due state of every person in one batch. Due states that newer input
+overtook before inference took them are counted as skipped forecasts.
+"""
+
+from collections import Counter, deque
+import sys
+import threading
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseArray
+import numpy as np
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import Header, String
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from symlabel_ros.predictor import ModelFileError, Predictor
+from symlabel_ros.resample import DT, RATE_HZ
+from symlabel_ros.ros import markers, messages
+from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+from symlabel_ros.tracking import PersonTracks, Reason, RESETS
+
+INPUT_FORMATS = ('k4a_markers', 'pose_array')
+DEVICES = ('cpu', 'cuda')
+LATENCY_WINDOW = 200
+SKIPPED = 'skipped_forecasts'
+COUNTERS = tuple(r.value for r in Reason) + (messages.BAD_MARKER_ID,
+                                             messages.WRONG_JOINT_COUNT, SKIPPED)
+# Counters that are routine (occluded joints, persons leaving), not a sign of trouble.
+ROUTINE = (Reason.NAN_FILLED.value, Reason.EXPIRED.value)
+WARNINGS = {
+    Reason.NAN_FILLED: 'filled NaN joints from the last pose',
+    Reason.NAN_DROPPED: 'dropped a frame with too many NaN joints',
+    Reason.STAMP_DUPLICATE: 'dropped a frame with a duplicated stamp',
+    Reason.STAMP_BACKWARDS: 'dropped a frame whose stamp went backwards',
+    Reason.GAP_RESET: 'reset a history after a gap longer than max_gap',
+    Reason.FRAME_RESET: 'input frame_id changed: reset every history',
+    Reason.MAX_PERSONS: 'ignored a person beyond max_persons',
+    messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
+    messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
+}
+
+
+class StartupError(RuntimeError):
+    """A parameter combination the node cannot start with."""
+
+
+def _descriptor(description: str, read_only: bool = False, span=None) -> ParameterDescriptor:
+    descriptor = ParameterDescriptor(description=description, read_only=read_only)
+    if span and isinstance(span[0], float):
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=span[0], to_value=span[1], step=0.0)]
+    elif span:
+        descriptor.integer_range = [IntegerRange(from_value=span[0], to_value=span[1], step=1)]
+    return descriptor
+
+
+class SymlabelNode(Node):
+    """Forecasts the future skeletons and action labels of every tracked person."""
+
+    def __init__(self):
+        super().__init__('symlabel')
+        self._declare_start_up_parameters()
+        self._decode = self._decoder()
+        self._predictor = self._load_predictor()
+        self._declare_model_parameters(self._predictor)
+        # The first forecast initialises torch (slow); do it before input arrives.
+        self._predictor.forecast(np.zeros((1, self._predictor.history_frames, NUM_JOINTS, 3)), 1)
+        self._lock = threading.Lock()
+        self._tracks = PersonTracks(
+            self._predictor.history_frames, self._param('max_gap'),
+            self._param('track_timeout'), self._param('max_persons'),
+            self._param('predict_every'))
+        self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
+        self._publish_markers = self._param('publish_markers')
+        refusal = self._refusal(self._horizon, self._tracks.predict_every)
+        if refusal:
+            raise StartupError(refusal)
+        self._counts = Counter(dict.fromkeys(COUNTERS, 0))
+        self._reported = Counter(self._counts)
+        self._latencies = deque(maxlen=LATENCY_WINDOW)
+        self._window = {'inputs': 0, 'forecasts': 0, 'since': time.monotonic()}
+        self._last_header, self._anchor = None, None
+        self._warn_loggers = {}
+        self._create_interfaces()
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(
+            f'forecasting {self._horizon:.2f} s ahead from {self._predictor.history_frames} '
+            f'frames of {self._param("input_format")} on {self._subscription.topic_name}; '
+            f'labels: {", ".join(self._predictor.label_names)}')
+
+    # --- set-up ---------------------------------------------------------------------------
+
+    def _declare_start_up_parameters(self):
+        """Parameters read once at start-up (read-only afterwards)."""
+        self._declare('input_format', 'k4a_markers', 'skeletons message: '
+                      + ' or '.join(INPUT_FORMATS), read_only=True)
+        self._declare('joint_names', list(JOINT_NAMES), 'pose_array: the joint of each pose '
+                      '(every canonical joint once; other names are ignored)', read_only=True)
+        self._declare('model_path', '', 'model file; empty: the bundled weights',
+                      read_only=True)
+        self._declare('device', 'cpu', 'inference device: cpu or cuda', read_only=True)
+        self._declare('max_persons', 8, 'persons tracked at most', True, (1, 64))
+        self._declare('track_timeout', 1.0, 's a person may go unseen before it is dropped',
+                      True, (0.05, 60.0))
+        self._declare('max_gap', 0.25, 's between frames above which a history restarts',
+                      True, (0.02, 2.0))
+
+    def _declare_model_parameters(self, predictor: Predictor):
+        """Parameters the weights fix or bound; the run-time ones."""
+        history = predictor.history_frames
+        self._declare('history', history, '50 Hz frames the model observes (from the weights)',
+                      True, ignore_override=True)
+        self._declare('label_names', list(predictor.label_names),
+                      'label of each label id (from the weights)', True, ignore_override=True)
+        self._declare('horizon', 1.0, 's forecast ahead', span=(0.1, 4.0))
+        self._declare('warmup', predictor.default_warmup,
+                      'frames f_G re-estimates before forecasting', span=(0, history - 1))
+        self._declare('predict_every', 1, 'forecast every n-th new 50 Hz frame', span=(1, 50))
+        self._declare('publish_markers', True, 'publish RViz markers on ~/markers')
+
+    def _declare(self, name, default, description, read_only=False, span=None,
+                 ignore_override=False):
+        self.declare_parameter(name, default, _descriptor(description, read_only, span),
+                               ignore_override=ignore_override)
+
+    def _param(self, name):
+        return self.get_parameter(name).value
+
+    def _load_predictor(self) -> Predictor:
+        device = self._param('device')
+        if device not in DEVICES:
+            raise StartupError(f'device must be one of {DEVICES}, got {device!r}')
+        return Predictor.load(self._param('model_path') or None, device)
+
+    def _decoder(self):
+        input_format = self._param('input_format')
+        if input_format == 'k4a_markers':
+            return messages.from_k4a_markers
+        if input_format == 'pose_array':
+            try:
+                layout = messages.PoseArrayLayout(self._param('joint_names'))
+            except ValueError as error:
+                raise StartupError(str(error)) from None
+            return lambda msg: messages.from_pose_array(msg, layout)
+        raise StartupError(f'input_format must be one of {INPUT_FORMATS}, '
+                           f'got {input_format!r}')
+
+    def _create_interfaces(self):
+        message_type = MarkerArray if self._param('input_format') == 'k4a_markers' \
+            else PoseArray
+        self._subscription = self.create_subscription(
+            message_type, 'skeletons', self._on_skeletons, qos_profile_sensor_data)
+        reliable = QoSProfile(depth=10)
+        self._points_pub = self.create_publisher(PointCloud2, '~/forecast/points', reliable)
+        self._trajectory_pub = self.create_publisher(
+            MultiDOFJointTrajectory, '~/forecast/trajectory', reliable)
+        self._labels_pub = self.create_publisher(String, '~/labels', reliable)
+        self._markers_pub = self.create_publisher(MarkerArray, '~/markers', reliable)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', reliable)
+        self._guard = self.create_guard_condition(
+            self._forecast, callback_group=MutuallyExclusiveCallbackGroup())
+        self.create_timer(1.0, self._diagnose, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    # --- parameters -----------------------------------------------------------------------
+
+    @staticmethod
+    def _refusal(horizon: float, predict_every: int) -> str:
+        """Why a horizon / predict_every pair is unusable, or ''."""
+        if predict_every * DT > horizon + 1e-9:
+            return (f'predict_every {predict_every} ({predict_every * DT:.2f} s) is longer '
+                    f'than horizon {horizon:.2f} s: each forecast would run out before the '
+                    'next one')
+        return ''
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        changes = {p.name: p.value for p in parameters}
+        refusal = self._refusal(changes.get('horizon', self._horizon),
+                                changes.get('predict_every', self._tracks.predict_every))
+        if refusal:
+            return SetParametersResult(successful=False, reason=refusal)
+        if changes.get('publish_markers') is False:
+            self._markers_pub.publish(markers.delete_all(self._header()))
+        self._apply(changes)
+        return SetParametersResult(successful=True)
+
+    def _apply(self, changes):
+        with self._lock:
+            self._horizon = changes.get('horizon', self._horizon)
+            self._warmup = changes.get('warmup', self._warmup)
+            self._publish_markers = changes.get('publish_markers', self._publish_markers)
+            self._tracks.predict_every = changes.get('predict_every',
+                                                     self._tracks.predict_every)
+
+    # --- input ----------------------------------------------------------------------------
+
+    def _on_skeletons(self, msg):
+        observation = self._decode(msg)
+        with self._lock:
+            vanished = self._ingest(observation)
+        self._guard.trigger()
+        self._delete_markers(vanished)
+
+    def _ingest(self, observation: messages.Observation):
+        """Add one message to the histories; ids whose markers must go (lock held)."""
+        self._window['inputs'] += 1
+        for reason, count in observation.rejected.items():
+            self._count(reason, count)
+        if observation.header is None:
+            return []
+        header = observation.header
+        stamp = messages.stamp_seconds(header.stamp)
+        vanished = self._tracks.set_frame(header.frame_id)
+        if vanished:
+            self._count(Reason.FRAME_RESET)
+        for person_id, joints in observation.bodies.items():
+            result = self._tracks.add(person_id, stamp, joints)
+            if result.accepted:  # outputs carry the stamp of the newest accepted input
+                self._last_header, self._anchor = header, (stamp, time.monotonic())
+            for reason in result.reasons:
+                self._count(reason)
+                if reason in RESETS:
+                    vanished.append(person_id)
+        return vanished + self._expire(stamp)
+
+    def _expire(self, now: float):
+        expired = self._tracks.expire(now)
+        self._count(Reason.EXPIRED, len(expired))
+        return expired
+
+    def _count(self, reason: str, count: int = 1):
+        if not count:
+            return
+        self._counts[reason] += count
+        if reason in WARNINGS:
+            self._warn_logger(reason).warning(
+                f'{WARNINGS[reason]} ({self._counts[reason]} so far)',
+                throttle_duration_sec=2.0)
+
+    def _warn_logger(self, reason: str):
+        """One child logger per reason, so that throttling one does not mute the others."""
+        if reason not in self._warn_loggers:
+            self._warn_loggers[reason] = self.get_logger().get_child(reason)
+        return self._warn_loggers[reason]
+
+    # --- forecast -------------------------------------------------------------------------
+
+    def _forecast(self):
+        with self._lock:
+            due = self._tracks.take_due()
+            header, horizon, warmup = self._last_header, self._horizon, self._warmup
+        if not due.ids:
+            return
+        start = time.perf_counter()
+        forecast = self._predictor.forecast(due.history, int(round(horizon * RATE_HZ)), warmup)
+        with self._lock:
+            self._latencies.append(time.perf_counter() - start)
+            self._window['forecasts'] += len(due.ids)
+        self._publish(header, due, forecast, horizon)
+
+    def _publish(self, header, due, forecast, horizon: float):
+        stamp = messages.stamp_seconds(header.stamp)
+        # Forecast times are counted from the header stamp, not from the 50 Hz grid.
+        ahead = forecast.times[None] + (due.times - stamp)[:, None]
+        self._points_pub.publish(messages.forecast_cloud(
+            header, due.ids, forecast.poses, ahead, forecast.labels))
+        if self._trajectory_pub.get_subscription_count():
+            self._trajectory_pub.publish(messages.forecast_trajectory(
+                header, due.ids, forecast.poses, ahead.max(axis=0)))
+        names = self._predictor.label_names
+        lines = [messages.label_line(pid, names, observed[-1], future, times)
+                 for pid, observed, future, times in
+                 zip(due.ids, forecast.observed_labels, forecast.labels, ahead)]
+        self._labels_pub.publish(messages.labels_message(lines))
+        if self._publish_markers and self._markers_pub.get_subscription_count():
+            self._markers_pub.publish(markers.forecast_markers(
+                header, due.ids, due.observed, forecast.poses, horizon, lines))
+
+    def _delete_markers(self, person_ids):
+        if person_ids and self._publish_markers:
+            self._markers_pub.publish(markers.deleted_markers(self._header(), person_ids))
+
+    def _header(self):
+        return self._last_header or messages.make_header('', 0.0)
+
+    # --- diagnostics ----------------------------------------------------------------------
+
+    def _diagnose(self):
+        with self._lock:
+            vanished = self._expire_idle()
+            values, level, summary = self._report()
+        self._delete_markers(vanished)
+        header = Header(stamp=self.get_clock().now().to_msg())
+        self._diagnostics_pub.publish(messages.diagnostics(
+            header, f'{self.get_name()}: forecaster', level, summary, values))
+
+    def _expire_idle(self):
+        """Expire persons by the stamp clock extrapolated since the last input."""
+        if self._anchor is None:
+            return []
+        stamp, arrival = self._anchor
+        return self._expire(stamp + time.monotonic() - arrival)
+
+    def _report(self):
+        """Diagnostic values, level and summary of the window since the last report."""
+        now = time.monotonic()
+        elapsed = max(now - self._window['since'], 1e-9)
+        latencies = np.array(self._latencies) * 1000.0 if self._latencies else np.zeros(1)
+        self._counts[SKIPPED] = self._tracks.skipped
+        values = {
+            'input_rate_hz': f'{self._window["inputs"] / elapsed:.1f}',
+            'forecasts_per_s': f'{self._window["forecasts"] / elapsed:.1f}',
+            'inference_latency_median_ms': f'{np.median(latencies):.1f}',
+            'inference_latency_p99_ms': f'{np.percentile(latencies, 99):.1f}',
+            'tracked_persons': len(self._tracks),
+            **self._counts,
+        }
+        self._window = {'inputs': 0, 'forecasts': 0, 'since': now}
+        new = {k: self._counts[k] - self._reported[k] for k in COUNTERS
+               if k not in ROUTINE and self._counts[k] > self._reported[k]}
+        self._reported = Counter(self._counts)
+        if new:
+            problems = ', '.join(f'{k} +{n}' for k, n in new.items())
+            return values, DiagnosticStatus.WARN, f'input problems: {problems}'
+        return values, DiagnosticStatus.OK, f'tracking {len(self._tracks)} persons'
+
+
+def main(args=None) -> int:
+    """Run the node until shutdown; 1 when it cannot start (model, parameters)."""
+    rclpy.init(args=args)
+    try:
+        node = SymlabelNode()
+    except (StartupError, ModelFileError, ParameterException) as error:
+        rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {error}')
+        rclpy.try_shutdown()
+        return 1
+    executor = MultiThreadedExecutor(num_threads=2)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

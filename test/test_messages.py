@@ -1,0 +1,222 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Message adapters and builders: k4a markers, PoseArray, forecast outputs, RViz markers."""
+
+from geometry_msgs.msg import Pose
+import numpy as np
+import pytest
+from rclpy.serialization import serialize_message
+from rosbags.typesys import get_typestore, Stores
+from sensor_msgs.msg import PointField
+from visualization_msgs.msg import Marker
+
+from symlabel_ros.ros import markers, messages
+from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
+
+HEADER = messages.make_header('depth_camera_link', 1234.5678)
+ROSBAGS = get_typestore(Stores.ROS2_JAZZY)
+
+
+def body(seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).normal(size=(17, 3))
+
+
+def from_rosbags(msg, msgtype: str):
+    """Pass a message through CDR to rosbags, as read from a bag (no rclpy classes)."""
+    return ROSBAGS.deserialize_cdr(bytes(serialize_message(msg)), msgtype)
+
+
+def test_stamps_round_trip():
+    assert messages.stamp_seconds(HEADER.stamp) == pytest.approx(1234.5678, abs=1e-9)
+    assert messages.make_header('f', 3.9999999999).stamp.nanosec <= 999999999
+
+
+@pytest.mark.parametrize('deserialise', [False, True])
+def test_k4a_markers_round_trip(deserialise):
+    bodies = {3: body(0), 12: body(1)}
+    msg = messages.k4a_markers(HEADER, bodies)
+    assert sorted(m.id for m in msg.markers) == sorted(
+        b * 100 + j for b in bodies for j in range(32))
+    if deserialise:
+        msg = from_rosbags(msg, 'visualization_msgs/msg/MarkerArray')
+    observation = messages.from_k4a_markers(msg)
+    assert observation.rejected == {}
+    assert messages.stamp_seconds(observation.header.stamp) == pytest.approx(1234.5678)
+    assert observation.header.frame_id == 'depth_camera_link'
+    assert sorted(observation.bodies) == [3, 12]
+    for b, joints in bodies.items():
+        np.testing.assert_allclose(observation.bodies[b], joints, atol=1e-12)
+
+
+def test_k4a_joints_without_a_canonical_one_sit_at_the_nearest():
+    joints = body(2)
+    by_id = {m.id: m.pose.position for m in messages.k4a_markers(HEADER, {0: joints}).markers}
+    for k4a_name, canonical in [('HAND_LEFT', 'l_wrist'), ('FOOT_RIGHT', 'r_ankle'),
+                                ('NOSE', 'head')]:
+        p = by_id[K4ABT_JOINT_NAMES.index(k4a_name)]
+        np.testing.assert_allclose([p.x, p.y, p.z], joints[JOINT_INDEX[canonical]])
+
+
+def test_garbage_marker_ids_are_counted_and_skipped():
+    msg = messages.k4a_markers(HEADER, {1: body(0)})
+    for bad_id in (-7, 1 * 100 + 32, 5 * 100 + 99):
+        msg.markers.append(Marker(header=HEADER, id=bad_id))
+    msg.markers.append(Marker(header=HEADER, id=900, action=Marker.DELETE))
+    observation = messages.from_k4a_markers(msg)
+    assert observation.rejected == {messages.BAD_MARKER_ID: 3}
+    assert list(observation.bodies) == [1]
+    np.testing.assert_allclose(observation.bodies[1], body(0))
+
+
+def test_missing_k4a_joints_make_only_their_canonical_joints_nan():
+    msg = messages.k4a_markers(HEADER, {1: body(0)})
+    msg.markers = [m for m in msg.markers if m.id != 100 + K4ABT_JOINT_NAMES.index('KNEE_LEFT')]
+    joints = messages.from_k4a_markers(msg).bodies[1]
+    missing = np.flatnonzero(np.isnan(joints).any(axis=1))
+    assert missing.tolist() == [JOINT_INDEX['l_knee']]
+
+
+def test_an_empty_marker_array_has_no_header():
+    observation = messages.from_k4a_markers(messages.k4a_markers(HEADER, {}))
+    assert observation.header is None and observation.bodies == {}
+
+
+@pytest.mark.parametrize('deserialise', [False, True])
+def test_pose_array_follows_joint_names(deserialise):
+    names = list(reversed(JOINT_NAMES)) + ['nose']
+    joints = body(4)
+    msg = messages.pose_array(HEADER, joints, names)
+    assert len(msg.poses) == 18
+    if deserialise:
+        msg = from_rosbags(msg, 'geometry_msgs/msg/PoseArray')
+    layout = messages.PoseArrayLayout(names)
+    observation = messages.from_pose_array(msg, layout, person_id=5)
+    np.testing.assert_allclose(observation.bodies[5], joints)
+
+
+def test_pose_array_of_the_wrong_length_is_rejected():
+    msg = messages.pose_array(HEADER, body(0))
+    msg.poses.append(Pose())
+    observation = messages.from_pose_array(msg, messages.PoseArrayLayout(JOINT_NAMES))
+    assert observation.bodies == {}
+    assert observation.rejected == {messages.WRONG_JOINT_COUNT: 1}
+
+
+def test_joint_names_must_name_every_canonical_joint_once():
+    with pytest.raises(ValueError, match='l_wrist'):
+        messages.PoseArrayLayout([n for n in JOINT_NAMES if n != 'l_wrist'])
+    with pytest.raises(ValueError, match='head'):
+        messages.PoseArrayLayout(list(JOINT_NAMES) + ['head'])
+
+
+def forecast(persons=2, frames=5):
+    rng = np.random.default_rng(7)
+    poses = rng.normal(size=(persons, frames, 17, 3))
+    times = np.tile(np.arange(1, frames + 1) * 0.02 - 0.01, (persons, 1))
+    labels = rng.integers(0, 13, size=(persons, frames))
+    return [4, 9][:persons], poses, times, labels
+
+
+@pytest.mark.parametrize('deserialise', [False, True])
+def test_forecast_cloud_layout_and_values(deserialise):
+    ids, poses, times, labels = forecast()
+    msg = messages.forecast_cloud(HEADER, ids, poses, times, labels)
+    assert [(f.name, f.offset, f.datatype, f.count) for f in msg.fields] == [
+        ('x', 0, PointField.FLOAT32, 1), ('y', 4, PointField.FLOAT32, 1),
+        ('z', 8, PointField.FLOAT32, 1), ('t', 12, PointField.FLOAT32, 1),
+        ('person', 16, PointField.UINT32, 1), ('joint', 20, PointField.UINT16, 1),
+        ('label', 22, PointField.UINT8, 1)]
+    assert (msg.width, msg.height, msg.point_step) == (2 * 5 * 17, 1, 24)
+    assert msg.row_step == len(msg.data) == 24 * msg.width
+    if deserialise:
+        msg = from_rosbags(msg, 'sensor_msgs/msg/PointCloud2')
+    points = messages.cloud_array(msg).reshape(2, 5, 17)
+    np.testing.assert_allclose(np.stack([points[a] for a in 'xyz'], -1), poses, rtol=1e-6)
+    np.testing.assert_allclose(points['t'][..., 0], times, rtol=1e-6)
+    assert (points['person'][:, 0, 0] == ids).all()
+    assert (points['joint'][0, 0] == np.arange(17)).all()
+    assert (points['label'][..., 3] == labels).all()
+
+
+def test_forecast_trajectory():
+    ids, poses, times, _ = forecast()
+    msg = messages.forecast_trajectory(HEADER, ids, poses, times[0])
+    assert msg.joint_names[:2] == ['4/pelvis', '4/r_hip']
+    assert msg.joint_names[17] == '9/pelvis' and len(msg.joint_names) == 34
+    assert len(msg.points) == 5
+    point = msg.points[2]
+    assert point.time_from_start.sec == 0
+    assert point.time_from_start.nanosec == pytest.approx(0.05e9, abs=1)
+    t = point.transforms[17 + JOINT_INDEX['head']].translation
+    np.testing.assert_allclose([t.x, t.y, t.z], poses[1, 2, JOINT_INDEX['head']])
+    assert point.transforms[0].rotation.w == 1.0
+
+
+def test_label_lines_name_the_current_label_and_the_changes():
+    names = ('standing', 'walking', 'sitting down')
+    times = np.arange(1, 51) * 0.02
+    future = np.array([1] * 31 + [0] * 19)
+    assert messages.label_line(7, names, 1, future, times) == '7: walking -> standing in 0.64 s'
+    assert messages.label_line(2, names, 0, np.zeros(50, int), times) == '2: standing'
+    flicker = np.arange(50) % 3
+    line = messages.label_line(1, names, 0, flicker, times, max_changes=2)
+    assert line == '1: standing -> walking in 0.04 s -> sitting down in 0.06 s'
+    text = messages.labels_message([line, '2: standing']).data
+    assert text.splitlines() == [line, '2: standing']
+
+
+def test_diagnostics_carry_key_values():
+    msg = messages.diagnostics(HEADER, 'symlabel: forecaster', b'\x01', 'input problems',
+                               {'tracked_persons': 2, 'input_rate_hz': '30.0'})
+    status = msg.status[0]
+    assert status.level == b'\x01' and status.name == 'symlabel: forecaster'
+    assert {kv.key: kv.value for kv in status.values} == {'tracked_persons': '2',
+                                                          'input_rate_hz': '30.0'}
+
+
+# --- RViz markers -------------------------------------------------------------------------
+
+def test_forecast_horizons_end_at_the_horizon():
+    assert markers.forecast_horizons(1.0) == [0.25, 0.5, 1.0]
+    assert markers.forecast_horizons(0.1) == [0.1]
+    assert markers.forecast_horizons(4.0) == [0.25, 0.5, 1.0, 2.0, 3.0, 4.0]
+    assert len(markers.forecast_horizons(3.5)) <= markers.FORECAST_SLOTS
+
+
+def test_person_markers_have_stable_namespaces_and_ids():
+    _, poses, _, _ = forecast(frames=50)
+    msg = markers.forecast_markers(HEADER, [4, 9], poses[:, -1], poses, 1.0,
+                                   ['4: walking', '9: standing'])
+    added = {(m.ns, m.id) for m in msg.markers if m.action == Marker.ADD}
+    deleted = {(m.ns, m.id) for m in msg.markers if m.action == Marker.DELETE}
+    for pid in (4, 9):
+        assert {('observed', pid * 10), ('label', pid * 10)} <= added
+        assert {('forecast', pid * 10 + k) for k in range(3)} <= added
+        # Slots of longer horizons are deleted, so a shorter horizon leaves nothing behind.
+        assert {('forecast', pid * 10 + k) for k in range(3, markers.FORECAST_SLOTS)} <= deleted
+    observed = next(m for m in msg.markers if m.ns == 'observed' and m.id == 40)
+    assert observed.type == Marker.LINE_LIST and len(observed.points) == 2 * 16
+    assert observed.header.frame_id == 'depth_camera_link'
+    label = next(m for m in msg.markers if m.ns == 'label' and m.id == 90)
+    assert label.type == Marker.TEXT_VIEW_FACING and label.text == '9: standing'
+    assert label.pose.position.z > poses[1, -1, JOINT_INDEX['head'], 2]
+
+
+def test_skeleton_colours_by_side_and_by_horizon():
+    _, poses, _, _ = forecast(persons=1, frames=50)
+    msg = markers.forecast_markers(HEADER, [4], poses[:, -1], poses, 1.0, ['4: walking'])
+    observed = next(m for m in msg.markers if m.ns == 'observed')
+    colours = {(round(c.r, 2), round(c.b, 2)) for c in observed.colors}
+    assert (0.1, 1.0) in colours and (1.0, 0.1) in colours  # blue left, red right
+    near, far = [next(m for m in msg.markers if m.ns == 'forecast' and m.id == 40 + k)
+                 for k in (0, 2)]
+    assert (near.colors[0].r, near.colors[0].g) == (1.0, 1.0)  # yellow
+    assert (far.colors[0].r, far.colors[0].g) == (0.0, 1.0)  # green
+
+
+def test_vanished_persons_lose_every_marker():
+    msg = markers.deleted_markers(HEADER, [4])
+    assert all(m.action == Marker.DELETE for m in msg.markers)
+    assert {(m.ns, m.id) for m in msg.markers} == (
+        {('observed', 40), ('label', 40)}
+        | {('forecast', 40 + k) for k in range(markers.FORECAST_SLOTS)})

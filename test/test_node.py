@@ -1,0 +1,317 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The node as a process, fed real CMU motion, checked through its topics and parameters.
+
+Two runs, each on its own DDS domain: two persons (walking, washing a window 2 m to the
+side) as Azure Kinect markers at 30 Hz, then one walking person as a PoseArray at 50 Hz
+and at 30 Hz. Each run is recorded once by a module fixture; the tests read the record.
+"""
+
+from pathlib import Path
+import re
+import subprocess
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_diagnostics,
+                         node_command, NodeProcess, pose_array_ticks, Probe, ros_context,
+                         ros_env, START_TIMEOUT)
+from visualization_msgs.msg import Marker
+
+from symlabel_ros.resample import DT
+from symlabel_ros.ros import messages
+
+WALK = 'test/walking/walking_1.txt'
+WASH = 'test/washwindow/washwindow_1.txt'
+STAMP0 = 1000.0
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'symlabel.yaml'
+# A loaded test machine can stall a callback; 0.5 s keeps that from resetting histories.
+PARAMETERS = {'max_gap': 0.5}
+
+
+def distances_ahead(clouds, person: int, observed: np.ndarray, rate: float, start: float,
+                    direction: np.ndarray):
+    """Pelvis travel along direction from the last observation to the forecast's end."""
+    out = []
+    for cloud in clouds:
+        points = messages.cloud_array(cloud)
+        mine = points[(points['person'] == person) & (points['joint'] == 0)]
+        if not len(mine):
+            continue
+        stamp = messages.stamp_seconds(cloud.header.stamp)
+        last = observed[int(round((stamp - start) * rate))][0]
+        end = mine[np.argmax(mine['t'])]
+        out.append(np.dot([end['x'] - last[0], end['y'] - last[1]], direction[:2]))
+    return np.array(out)
+
+
+def walking_direction(walk: np.ndarray) -> np.ndarray:
+    step = walk[-1, 0] - walk[0, 0]
+    step[2] = 0.0
+    return step / np.linalg.norm(step)
+
+
+def stamps_of(clouds, person: int) -> np.ndarray:
+    return np.array([messages.stamp_seconds(c.header.stamp) for c in clouds
+                     if person in set(messages.cloud_array(c)['person'])])
+
+
+@pytest.fixture(scope='module')
+def k4a_run(cmu_root):
+    """
+    Run two persons at 30 Hz for 3 s, one more for 1.5 s, then 1.5 s at horizon 0.5 s.
+
+    The node reads the shipped config/symlabel.yaml, then the overrides.
+    """
+    rate = 30.0
+    walk = continued(cmu_motion(cmu_root, WALK, rate), int(6.0 * rate))
+    wash = cmu_motion(cmu_root, WASH, rate)[:int(3.0 * rate)] + [0.0, 2.0, 0.0]
+    ticks = k4a_ticks({1: walk, 2: wash}, rate, STAMP0)
+    split = int(4.5 * rate)
+    run = SimpleNamespace(rate=rate, walk=walk, wash=wash)
+    with ros_context(41) as context:
+        node = NodeProcess(41, dict(PARAMETERS, predict_every=25), params_file=CONFIG)
+        probe = Probe(context, input_type('k4a_markers'))
+        try:
+            probe.wait_for_node(node)
+            run.label_names, run.history = probe.get_parameters('label_names', 'history')
+            run.started = time.monotonic()
+            probe.publish_paced(ticks[:split], rate)
+            run.horizon_set = probe.set_parameters(horizon=0.5)
+            run.changed = time.monotonic()
+            probe.publish_paced(ticks[split:], rate)
+            run.refusals = {
+                'range': probe.set_parameters(horizon=5.0)[0],
+                'callback': probe.set_parameters(horizon=0.1)[0],
+                'read_only': probe.set_parameters(history=10)[0],
+            }
+            run.horizon_now = probe.get_parameters('horizon')[0]
+            run.markers_off = probe.set_parameters(publish_markers=False)[0]
+            probe.spin_for(0.5)
+        finally:
+            run.exit_code = node.stop()
+            run.log = node.output()
+            run.received = probe.received
+            run.probe = probe
+            probe.close()
+    return run
+
+
+def clouds_between(run, first: float, last: float):
+    return [c for a, c in run.received['points']
+            if first <= messages.stamp_seconds(c.header.stamp) - STAMP0 <= last]
+
+
+def test_forecasts_come_for_every_person_at_the_expected_rate(k4a_run):
+    # predict_every 25 at the internal 50 Hz: 2 forecasts a second per person.
+    clouds = clouds_between(k4a_run, 1.0, 3.0)
+    for person in (1, 2):
+        stamps = stamps_of(clouds, person)
+        assert len(stamps) >= 3, k4a_run.log
+        intervals = np.diff(stamps)
+        rate = 1.0 / np.median(intervals)
+        print(f'k4a person {person}: {len(stamps)} forecasts, {rate:.2f} Hz by stamp')
+        assert 1.5 <= rate <= 2.5
+        assert np.all(intervals > 0)
+
+
+def test_point_cloud_layout_persons_and_times(k4a_run):
+    cloud = clouds_between(k4a_run, 1.5, 2.9)[-1]
+    assert [f.name for f in cloud.fields] == ['x', 'y', 'z', 't', 'person', 'joint', 'label']
+    assert cloud.header.frame_id == 'depth_camera_link'
+    stamp = messages.stamp_seconds(cloud.header.stamp) - STAMP0
+    # Stamped with an observation's stamp: one of the 30 Hz input stamps.
+    assert stamp * 30.0 == pytest.approx(round(stamp * 30.0), abs=1e-3)
+    points = messages.cloud_array(cloud)
+    assert set(points['person']) == {1, 2}
+    assert len(points) == 2 * 50 * 17
+    for person in (1, 2):
+        times = np.unique(points['t'][points['person'] == person])
+        assert len(times) == 50
+        np.testing.assert_allclose(np.diff(times), DT, atol=1e-5)
+        assert 1.0 - DT - 1e-5 <= times[-1] <= 1.0 + 1e-5
+    assert set(points['label']) <= set(range(len(k4a_run.label_names)))
+    assert np.all(np.isfinite(points['x']))
+
+
+def test_walking_persons_forecast_moves_forward(k4a_run):
+    direction = walking_direction(k4a_run.walk[:90])
+    ahead = distances_ahead(clouds_between(k4a_run, 1.0, 2.9), 1, k4a_run.walk,
+                            k4a_run.rate, STAMP0, direction)
+    print(f'walking forecast: pelvis {np.median(ahead):.2f} m ahead in 1 s '
+          '(the clip walks 1.27 m/s)')
+    assert np.median(ahead) > 0.4
+    standing = distances_ahead(clouds_between(k4a_run, 1.0, 2.9), 2, k4a_run.wash,
+                               k4a_run.rate, STAMP0, direction)
+    assert np.median(np.abs(standing)) < np.median(ahead) - 0.2
+
+
+def test_trajectory_has_a_point_per_future_frame(k4a_run):
+    trajectories = [m for a, m in k4a_run.received['trajectory']
+                    if a < k4a_run.changed and len(m.joint_names) == 34]
+    assert trajectories
+    msg = trajectories[-1]
+    assert msg.joint_names[0] == '1/pelvis' and msg.joint_names[17] == '2/pelvis'
+    assert len(msg.points) == 50 and len(msg.points[0].transforms) == 34
+    ahead = [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points]
+    np.testing.assert_allclose(np.diff(ahead), DT, atol=1e-6)
+    assert msg.header.frame_id == 'depth_camera_link'
+
+
+def test_labels_are_readable_lines_naming_label_names(k4a_run):
+    names = '|'.join(re.escape(n) for n in k4a_run.label_names)
+    line = re.compile(rf'^(\d+): ({names})( -> ({names}) in \d+\.\d\d s)*$')
+    texts = [m.data for _, m in k4a_run.received['labels']]
+    assert texts
+    persons = set()
+    for text in texts:
+        for row in text.splitlines():
+            match = line.match(row)
+            assert match, row
+            persons.add(int(match.group(1)))
+    assert persons == {1, 2}
+
+
+def marker_arrays(run):
+    return [m for _, m in run.received['markers']]
+
+
+def test_marker_namespaces_and_ids_are_stable(k4a_run):
+    layouts = set()
+    for array in marker_arrays(k4a_run):
+        added = {(m.ns, m.id) for m in array.markers if m.action == Marker.ADD}
+        for ns, mid in added:
+            assert ns in ('observed', 'forecast', 'label')
+            assert mid // 10 in (1, 2)
+        if {mid // 10 for _, mid in added} == {1, 2}:
+            layouts.add(frozenset(added))
+    # Every two-person array at horizon 1 s: the same 2 x (observed, 3 forecasts, label).
+    assert len(layouts) == 1
+    assert len(next(iter(layouts))) == 2 * 5
+
+
+def test_vanished_person_markers_are_deleted(k4a_run):
+    arrays = marker_arrays(k4a_run)
+    deletes = [i for i, a in enumerate(arrays)
+               if any(m.action == Marker.DELETE and (m.ns, m.id) == ('observed', 20)
+                      for m in a.markers)]
+    assert deletes, 'the washing person left at 3 s but its markers stayed'
+    later = arrays[deletes[0]:]
+    assert not any(m.action == Marker.ADD and m.id // 10 == 2 for a in later for m in a.markers)
+    assert any(m.action == Marker.ADD and m.id // 10 == 1 for a in later for m in a.markers)
+
+
+def test_turning_markers_off_clears_them(k4a_run):
+    assert k4a_run.markers_off.successful
+    last = marker_arrays(k4a_run)[-1]
+    assert [m.action for m in last.markers] == [Marker.DELETEALL]
+
+
+def test_horizon_changes_at_run_time(k4a_run):
+    assert k4a_run.horizon_set[0].successful
+    assert k4a_run.horizon_now == 0.5
+    after = [c for a, c in k4a_run.received['points'] if a > k4a_run.changed + 0.3]
+    assert after
+    for cloud in after:
+        points = messages.cloud_array(cloud)
+        assert len(np.unique(points['t'])) == 25
+        assert points['t'].max() <= 0.5 + 1e-5
+
+
+def test_invalid_parameter_values_are_refused_with_a_reason(k4a_run):
+    refusals = k4a_run.refusals
+    assert not refusals['range'].successful and 'horizon' in refusals['range'].reason
+    assert not refusals['callback'].successful
+    assert 'predict_every' in refusals['callback'].reason
+    assert not refusals['read_only'].successful
+
+
+def test_diagnostics_report_rates_latency_and_persons(k4a_run):
+    # Reports while both persons were in view (the second leaves at 3 s).
+    during = [m for a, m in k4a_run.received['diagnostics']
+              if k4a_run.started + 1.5 < a < k4a_run.started + 3.0]
+    assert during
+    values = {kv.key: kv.value for kv in during[-1].status[0].values}
+    print('k4a diagnostics: ' + ', '.join(f'{k} {v}' for k, v in values.items()))
+    assert 20.0 <= float(values['input_rate_hz']) <= 40.0
+    assert int(values['tracked_persons']) == 2
+    assert float(values['forecasts_per_s']) > 2.0
+    assert float(values['inference_latency_p99_ms']) >= float(
+        values['inference_latency_median_ms']) > 0.0
+    assert during[-1].status[0].name == 'symlabel: forecaster'
+
+
+def test_node_stops_cleanly_on_sigint(k4a_run):
+    assert k4a_run.exit_code == 0, k4a_run.log
+
+
+@pytest.fixture(scope='module')
+def pose_array_run(cmu_root):
+    """One walking person as a PoseArray: 2.5 s at 50 Hz, then 2 s at 30 Hz."""
+    fast = continued(cmu_motion(cmu_root, WALK, 50.0), 125)
+    slow = continued(cmu_motion(cmu_root, WALK, 30.0), 200)[76:136]
+    run = SimpleNamespace()
+    with ros_context(42) as context:
+        node = NodeProcess(42, dict(PARAMETERS, input_format='pose_array', predict_every=10))
+        probe = Probe(context, input_type('pose_array'))
+        try:
+            probe.wait_for_node(node)
+            run.started = time.monotonic()
+            probe.publish_paced(pose_array_ticks(fast, 50.0, STAMP0), 50.0)
+            run.slow_from = time.monotonic()
+            # The same walk goes on at 30 Hz from where the 50 Hz part ended (2.5 s).
+            probe.publish_paced(pose_array_ticks(slow, 30.0, STAMP0 + 2.5 + 1 / 30), 30.0)
+            probe.spin_for(0.3)
+            run.diagnostics = latest_diagnostics(probe)
+        finally:
+            run.exit_code = node.stop()
+            run.log = node.output()
+            run.received = probe.received
+            probe.close()
+    return run
+
+
+@pytest.mark.parametrize('first, last, rate', [(1.0, 2.48, 50.0), (2.7, 4.5, 30.0)])
+def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last, rate):
+    clouds = [c for _, c in pose_array_run.received['points']
+              if first <= messages.stamp_seconds(c.header.stamp) - STAMP0 <= last]
+    stamps = stamps_of(clouds, 0)
+    # predict_every 10: 5 forecasts a second whatever the input rate.
+    per_second = 1.0 / np.median(np.diff(stamps))
+    print(f'pose_array at {rate:.0f} Hz: {len(stamps)} forecasts, {per_second:.2f} Hz')
+    assert len(stamps) >= 4, pose_array_run.log
+    assert 3.5 <= per_second <= 6.0
+    for cloud in clouds:
+        points = messages.cloud_array(cloud)
+        assert set(points['person']) == {0}
+        times = np.unique(points['t'])
+        assert len(times) == 50
+        np.testing.assert_allclose(np.diff(times), DT, atol=1e-5)
+
+
+def test_pose_array_run_is_clean(pose_array_run):
+    assert pose_array_run.exit_code == 0, pose_array_run.log
+    rejected = {k: v for k, v in pose_array_run.diagnostics.items()
+                if k in ('stamp_backwards', 'stamp_duplicate', 'gap_reset', 'wrong_joint_count',
+                         'nan_joints_dropped')}
+    assert set(rejected.values()) == {'0'}, pose_array_run.diagnostics
+
+
+def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
+    broken = tmp_path / 'broken.pt'
+    broken.write_text('not a model')
+    cases = {
+        'model file not found': {'model_path': str(tmp_path / 'missing.pt')},
+        'cannot read model file': {'model_path': str(broken)},
+    }
+    processes = {reason: subprocess.Popen(node_command(parameters), env=ros_env(43),
+                                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                          text=True)
+                 for reason, parameters in cases.items()}
+    for reason, process in processes.items():
+        output, _ = process.communicate(timeout=START_TIMEOUT)
+        assert process.returncode == 1, output
+        assert reason in output

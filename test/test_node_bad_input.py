@@ -1,0 +1,185 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Bad input never stops the node: it keeps serving the good person and counts the rest.
+
+Person 1 walks through every phase of a 30 Hz Azure Kinect stream; person 2 (and two
+extra bodies) carry the faults: NaN joints, garbage marker ids, persons beyond
+max_persons, a duplicated and a backwards stamp, a 2 s gap, and finally a frame_id
+change for everyone. A second node takes PoseArrays with a wrong joint count.
+"""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from ros_helpers import (cmu_motion, continued, input_type, latest_diagnostics, NodeProcess,
+                         pose_array_ticks, Probe, ros_context)
+from visualization_msgs.msg import Marker
+
+from symlabel_ros.ros import messages
+
+RATE = 30.0
+STAMP0 = 2000.0
+FRAME, OTHER_FRAME = 'depth_camera_link', 'other_camera'
+# Phase boundaries in ticks of the 30 Hz stream.
+NAN_FROM, GARBAGE_FROM, REPEAT_FROM, GAP_FROM, RETURN_AT, FRAME_AT, END = (
+    36, 54, 66, 76, 136, 174, 219)
+OUTPUTS = ('points', 'markers', 'diagnostics')
+PARAMETERS = {'predict_every': 10, 'max_persons': 3, 'track_timeout': 3.0, 'max_gap': 0.5}
+
+
+def stamp_of(tick: int) -> float:
+    return STAMP0 + tick / RATE
+
+
+def k4a_stream(walk: np.ndarray, wash: np.ndarray):
+    """One list of messages per tick: the good person, the faulty ones, the faults."""
+    return [k4a_tick(walk, wash, i) for i in range(END)]
+
+
+def k4a_tick(walk: np.ndarray, wash: np.ndarray, i: int):
+    """Faults last several ticks each: a best-effort topic may lose a message."""
+    frame_id = OTHER_FRAME if i >= FRAME_AT else FRAME
+    bodies = {1: walk[i]}
+    if i < GAP_FROM or i >= RETURN_AT:
+        bodies[2] = wash[i].copy()
+    if NAN_FROM <= i < GARBAGE_FROM:
+        bodies[2][[3, 6, 13]] = np.nan  # a few occluded joints: filled
+        if i % 5 == 0:
+            bodies[2][:8] = np.nan  # most of the body: dropped
+    if GARBAGE_FROM <= i < REPEAT_FROM:
+        bodies[3] = walk[i] + [0.0, -2.0, 0.0]
+        bodies[4] = walk[i] + [0.0, -4.0, 0.0]  # beyond max_persons
+    msg = messages.k4a_markers(messages.make_header(frame_id, stamp_of(i)), bodies)
+    if GARBAGE_FROM <= i < REPEAT_FROM:
+        header = msg.markers[0].header
+        msg.markers += [Marker(header=header, id=-5), Marker(header=header, id=2 * 100 + 40)]
+    if not REPEAT_FROM <= i < GAP_FROM:
+        return [msg]
+    if i % 2:
+        return [msg, msg]  # the same stamps again
+    old = messages.make_header(frame_id, stamp_of(i) - 0.5)
+    return [messages.k4a_markers(old, {1: walk[i - 15]}), msg]
+
+
+@pytest.fixture(scope='module')
+def bad_run(cmu_root):
+    walk = continued(cmu_motion(cmu_root, 'test/walking/walking_1.txt', RATE), END)
+    wash = cmu_motion(cmu_root, 'test/washwindow/washwindow_1.txt', RATE)[:END] + [0, 2, 0]
+    walk50 = cmu_motion(cmu_root, 'test/walking/walking_1.txt', 50.0)[:85]
+    run = SimpleNamespace()
+    # Both nodes start at once; their start-up (torch import) dominates the run time.
+    k4a_node = NodeProcess(44, PARAMETERS)
+    pose_node = NodeProcess(45, dict(PARAMETERS, input_format='pose_array'))
+    try:
+        with ros_context(44) as context:
+            probe = Probe(context, input_type('k4a_markers'), OUTPUTS)
+            probe.wait_for_node(k4a_node)
+            ticks = k4a_stream(walk, wash)
+            probe.publish_paced(ticks[:FRAME_AT], RATE)
+            # Every 50 Hz frame from now on: more than this machine may keep up with.
+            run.predict_every_set = probe.set_parameters(predict_every=1)[0].successful
+            probe.publish_paced(ticks[FRAME_AT:], RATE)
+            probe.spin_for(1.2)  # the last diagnostics report
+            run.k4a = SimpleNamespace(alive=k4a_node.alive(), received=probe.received,
+                                      diagnostics=latest_diagnostics(probe))
+            probe.close()
+        with ros_context(45) as context:
+            probe = Probe(context, input_type('pose_array'), OUTPUTS)
+            probe.wait_for_node(pose_node)
+            ticks = pose_array_ticks(walk50, 50.0, STAMP0)
+            wrong = ticks[60][0]
+            wrong.poses = wrong.poses[:16]
+            probe.publish_paced(ticks, 50.0)
+            probe.spin_for(1.2)
+            run.pose = SimpleNamespace(alive=pose_node.alive(), received=probe.received,
+                                       diagnostics=latest_diagnostics(probe))
+            probe.close()
+    finally:
+        run.k4a_exit, run.pose_exit = k4a_node.stop(), pose_node.stop()
+        run.k4a_log = k4a_node.output()
+    return run
+
+
+def clouds(received, first_tick: float, last_tick: float, person: int):
+    """Clouds stamped within the ticks that forecast the given person."""
+    out = []
+    for _, cloud in received['points']:
+        tick = (messages.stamp_seconds(cloud.header.stamp) - STAMP0) * RATE
+        if first_tick <= tick <= last_tick and person in messages.cloud_array(cloud)['person']:
+            out.append(cloud)
+    return out
+
+
+def test_the_node_stays_up(bad_run):
+    assert bad_run.k4a.alive and bad_run.pose.alive
+    assert bad_run.k4a_exit == 0 and bad_run.pose_exit == 0, bad_run.k4a_log
+
+
+@pytest.mark.parametrize('first, last', [(NAN_FROM, GARBAGE_FROM), (GARBAGE_FROM, REPEAT_FROM),
+                                         (GAP_FROM, RETURN_AT), (RETURN_AT, FRAME_AT)])
+def test_the_good_person_is_served_through_every_fault(bad_run, first, last):
+    # predict_every 10 is 5 forecasts a second: at least one in each phase (>= 0.33 s).
+    assert clouds(bad_run.k4a.received, first, last, 1)
+
+
+def test_diagnostics_count_every_fault(bad_run):
+    counts = {k: int(v) for k, v in bad_run.k4a.diagnostics.items() if v.isdigit()}
+    print('bad input counts: ' + ', '.join(f'{k} {v}' for k, v in counts.items()))
+    assert counts['nan_joints_filled'] >= 10
+    assert counts['nan_joints_dropped'] >= 1
+    assert counts['bad_marker_id'] >= 2
+    assert counts['max_persons'] >= 1
+    assert counts['stamp_duplicate'] >= 1
+    assert counts['stamp_backwards'] >= 1
+    assert counts['gap_reset'] >= 1
+    assert counts['frame_id_reset'] == 1
+    assert counts['track_expired'] >= 1  # the extra body 3 left for good
+
+
+def test_forecasts_inference_cannot_keep_up_with_are_counted_as_skipped(bad_run):
+    assert bad_run.predict_every_set
+    diagnostics = bad_run.k4a.diagnostics
+    # A due state is overtaken when inference takes longer than the input period.
+    if float(diagnostics['inference_latency_median_ms']) > 2000.0 / RATE:
+        assert int(diagnostics['skipped_forecasts']) > 0
+    assert clouds(bad_run.k4a.received, FRAME_AT + RATE, END, 1)
+
+
+def test_problems_raise_the_diagnostic_level(bad_run):
+    levels = [m.status[0].level for _, m in bad_run.k4a.received['diagnostics']]
+    assert b'\x01' in levels
+
+
+def test_a_gap_restarts_the_persons_history(bad_run):
+    received = bad_run.k4a.received
+    # After the 2 s gap person 2 needs a full second of new history first.
+    assert not clouds(received, RETURN_AT, RETURN_AT + RATE - 2, 2)
+    assert clouds(received, RETURN_AT + RATE, FRAME_AT, 2)
+    deleted = [a for _, a in received['markers']
+               if any(m.action == Marker.DELETE and m.id == 20 for m in a.markers)]
+    assert deleted, 'the reset person kept its stale forecast markers'
+
+
+def test_a_frame_id_change_resets_everyone_and_outputs_follow_the_new_frame(bad_run):
+    received = bad_run.k4a.received
+    assert not clouds(received, FRAME_AT, FRAME_AT + RATE - 2, 1)
+    after = clouds(received, FRAME_AT + RATE, END, 1)
+    assert after
+    assert {c.header.frame_id for c in after} == {OTHER_FRAME}
+
+
+def test_warnings_are_throttled(bad_run):
+    lines = [line for line in bad_run.k4a_log.splitlines() if 'filled NaN joints' in line]
+    # Filled joints came in on 15 frames within 0.6 s: one warning.
+    assert len(lines) == 1
+    assert 'stamp went backwards' in bad_run.k4a_log
+
+
+def test_wrong_pose_count_is_rejected_and_the_person_kept(bad_run):
+    assert int(bad_run.pose.diagnostics['wrong_joint_count']) == 1
+    assert int(bad_run.pose.diagnostics['gap_reset']) == 0
+    stamps = [messages.stamp_seconds(c.header.stamp) - STAMP0
+              for _, c in bad_run.pose.received['points']]
+    assert any(s > 1.3 for s in stamps), 'forecasts stopped after the bad PoseArray'
