@@ -1,0 +1,248 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The demo (``symlabel_demo``, ``make demo``): the real node on a replayed real clip.
+
+It starts ``symlabel_node`` with the bundled weights as a separate process, replays the
+bundled CMU clip as two Azure Kinect bodies at 30 Hz over DDS, listens to what the node
+publishes, and prints a summary: inputs, forecasts and their rate, end-to-end latency,
+labels, and the error of each forecast against what the person then did. It also draws
+observed, forecast and true future skeletons to a PNG.
+"""
+
+import argparse
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import subprocess
+import sys
+import threading
+import time
+from typing import Dict, List
+
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from symlabel_ros.data import load_demo_clip
+from symlabel_ros.evaluation import HORIZONS_MS
+from symlabel_ros.ros import messages
+from symlabel_ros.ros.replay import ClipStream, Pacer
+
+PUBLISH_RATE_HZ = 30.0  # an Azure Kinect's body tracking rate
+PERSONS = 2
+START_TIMEOUT_S = 120.0
+
+
+@dataclass
+class Received:
+    """What the demo heard from the node, with wall-clock receive times."""
+
+    published: Dict[int, float] = field(default_factory=dict)  # stamp ns -> wall time
+    forecasts: List[tuple] = field(default_factory=list)  # (stamp ns, points, latency s)
+    labels: List[str] = field(default_factory=list)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+def start_node(log_path: Path) -> subprocess.Popen:
+    """Start the node process with the bundled weights; its log goes to log_path."""
+    command = [sys.executable, '-m', 'symlabel_ros.ros.node', '--ros-args',
+               '-p', 'input_format:=k4a_markers', '-p', 'horizon:=1.0']
+    log = open(log_path, 'w')
+    return subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                            env=dict(os.environ, PYTHONUNBUFFERED='1'))
+
+
+class DemoClient:
+    """Publishes the clip as live skeletons and records the node's outputs."""
+
+    def __init__(self, stream: ClipStream):
+        self.stream = stream
+        self.node = rclpy.create_node('symlabel_demo')
+        self.received = Received()
+        self.publisher = self.node.create_publisher(MarkerArray, 'skeletons',
+                                                    qos_profile_sensor_data)
+        self.node.create_subscription(PointCloud2, '/symlabel/forecast/points',
+                                      self._on_points, 10)
+        self.node.create_subscription(String, '/symlabel/labels', self._on_labels, 10)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self.spinner = threading.Thread(target=self.executor.spin, daemon=True)
+        self.spinner.start()
+
+    def _on_points(self, msg: PointCloud2) -> None:
+        now = time.time()
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        with self.received.lock:
+            sent = self.received.published.get(stamp)
+            latency = now - sent if sent is not None else np.nan
+            self.received.forecasts.append((stamp, messages.cloud_array(msg).copy(), latency))
+
+    def _on_labels(self, msg: String) -> None:
+        with self.received.lock:
+            self.received.labels.extend(msg.data.splitlines())
+
+    def wait_for_node(self, process: subprocess.Popen, timeout: float) -> bool:
+        """Wait until the node subscribes to the skeletons (it loads torch first)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and process.poll() is None:
+            if self.publisher.get_subscription_count() > 0:
+                return True
+            time.sleep(0.1)
+        return False
+
+    def play(self, start_wall: float) -> int:
+        """Publish every frame at its time; stamps are wall time, as a live tracker's."""
+        pacer = Pacer()
+        for index, t in enumerate(self.stream.times):
+            pacer.wait(float(t))
+            stamp_ns = int(round((start_wall + t) * 1e9))
+            with self.received.lock:
+                self.received.published[stamp_ns] = time.time()
+            self.publisher.publish(self.stream.message(index, stamp_ns, 'world'))
+        return len(self.stream.times)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def truth_at(stream: ClipStream, seconds: np.ndarray, person: int) -> np.ndarray:
+    """Interpolate the true joints [len(seconds), 17, 3] of one person of the clip."""
+    joints = stream.joints[:, person].reshape(len(stream.times), -1)
+    columns = [np.interp(seconds, stream.times, joints[:, c], right=np.nan)
+               for c in range(joints.shape[1])]
+    return np.stack(columns, -1).reshape(len(seconds), 17, 3)
+
+
+def forecast_errors(received: Received, stream: ClipStream, start_wall: float):
+    """Per horizon (ms) the MPJPE (mm) of every forecast whose truth lies in the clip."""
+    errors = {h: [] for h in HORIZONS_MS}
+    for stamp, points, _ in received.forecasts:
+        for person_index, body in enumerate(stream.body_ids):
+            mine = points[points['person'] == body]
+            if not len(mine):
+                continue
+            times = np.unique(mine['t'])
+            poses = np.stack([mine[c] for c in 'xyz'], -1).reshape(len(times), 17, 3)
+            truth = truth_at(stream, stamp * 1e-9 - start_wall + times, person_index)
+            for horizon in HORIZONS_MS:
+                k = int(round(horizon / 20.0)) - 1
+                if k < len(times) and np.isfinite(truth[k]).all():
+                    errors[horizon].append(1000 * np.linalg.norm(poses[k] - truth[k], axis=-1)
+                                           .mean())
+    return errors
+
+
+def draw(path: Path, received: Received, stream: ClipStream, start_wall: float) -> None:
+    """Side view of one forecast: observed pose, forecast and truth at a few horizons."""
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot
+    from symlabel_ros.skeleton import BONES
+    stamp, points, _ = received.forecasts[len(received.forecasts) // 3]
+    mine = points[points['person'] == stream.body_ids[0]]
+    times = np.unique(mine['t'])
+    poses = np.stack([mine[c] for c in 'xyz'], -1).reshape(len(times), 17, 3)
+    now = stamp * 1e-9 - start_wall
+    figure, axis = pyplot.subplots(figsize=(10, 4))
+    observed = truth_at(stream, np.array([now]), 0)[0]
+    drawn = [(observed, 'tab:blue', 'observed (now)')]
+    for seconds, colour in ((0.4, 'gold'), (0.7, 'yellowgreen'), (1.0, 'green')):
+        k = int(round(seconds / 0.02)) - 1
+        if k < len(times):
+            drawn.append((poses[k], colour, f'forecast +{seconds:.1f} s'))
+            drawn.append((truth_at(stream, np.array([now + seconds]), 0)[0], 'grey',
+                          None))
+    for pose, colour, label in drawn:
+        style = '--' if colour == 'grey' else '-'
+        for parent, child in BONES:
+            axis.plot(pose[[parent, child], 0], pose[[parent, child], 2], style,
+                      color=colour, lw=2, label=label if child == 1 else None)
+    axis.plot([], [], '--', color='grey', label='what the person then did')
+    axis.set_aspect('equal')
+    axis.set_xlabel('x (m, forward)')
+    axis.set_ylabel('z (m, up)')
+    axis.set_title('symlabel_ros demo: forecast of a real CMU walker (test split)')
+    axis.legend(loc='upper left', fontsize=8)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    pyplot.close(figure)
+
+
+def summary(received: Received, published: int, seconds: float, errors) -> str:
+    """Compose the printed summary of the demo."""
+    latencies = np.array([lat for _, _, lat in received.forecasts]) * 1000
+    latencies = latencies[np.isfinite(latencies)]
+    persons = {int(p) for _, points, _ in received.forecasts for p in np.unique(points['person'])}
+    seen = sorted({line.split(':', 1)[1].split(' -> ')[0].strip()
+                   for line in received.labels if ':' in line})
+    lines = [
+        f'inputs published:     {published} MarkerArray messages ({PERSONS} bodies, '
+        f'{PUBLISH_RATE_HZ:.0f} Hz, {seconds:.1f} s)',
+        f'forecasts received:   {len(received.forecasts)} point clouds for persons '
+        f'{sorted(persons)}, {len(received.forecasts) / seconds:.1f} per second',
+    ]
+    if len(latencies):
+        lines.append(f'end-to-end latency:   median {np.median(latencies):.1f} ms, '
+                     f'p99 {np.percentile(latencies, 99):.1f} ms (input publish to '
+                     'forecast receipt)')
+    lines.append(f'labels seen:          {", ".join(seen) or "none"}')
+    lines.append('forecast error (MPJPE against what the person then did, world frame):')
+    for horizon, values in errors.items():
+        if values:
+            lines.append(f'  {horizon:5d} ms: {np.mean(values):6.1f} mm over {len(values)} '
+                         'forecasts')
+    return '\n'.join(lines)
+
+
+def run(output: Path) -> int:
+    """Run the demo; return the process exit code."""
+    output.mkdir(parents=True, exist_ok=True)
+    stream = ClipStream.from_clip(load_demo_clip(), 'k4a_markers', PERSONS,
+                                  rate=PUBLISH_RATE_HZ)
+    rclpy.init()
+    node_process = start_node(output / 'node.log')
+    client = DemoClient(stream)
+    try:
+        print('starting symlabel_node (bundled weights) ...', flush=True)
+        if not client.wait_for_node(node_process, START_TIMEOUT_S):
+            print(f'the node did not come up; its log:\n{(output / "node.log").read_text()}')
+            return 1
+        print(f'replaying the bundled CMU clip ({stream.times[-1]:.1f} s) as {PERSONS} '
+              f'bodies at {PUBLISH_RATE_HZ:.0f} Hz ...', flush=True)
+        start_wall = time.time()
+        published = client.play(start_wall)
+        time.sleep(1.0)  # the last forecasts are still on their way
+        if not client.received.forecasts:
+            print(f'no forecast arrived; node log:\n{(output / "node.log").read_text()}')
+            return 1
+        errors = forecast_errors(client.received, stream, start_wall)
+        print(summary(client.received, published, float(stream.times[-1]), errors))
+        picture = output / 'demo.png'
+        draw(picture, client.received, stream, start_wall)
+        print(f'picture of observed, forecast and true future skeletons: {picture.resolve()}')
+        print(f'node log: {(output / "node.log").resolve()}')
+        return 0
+    finally:
+        client.close()
+        node_process.terminate()
+        try:
+            node_process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            node_process.kill()
+        rclpy.try_shutdown()
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description='Run the node on the bundled clip.')
+    parser.add_argument('--output', default='demo_output', help='folder for PNG and log')
+    return run(Path(parser.parse_args(argv).output))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
