@@ -171,8 +171,8 @@ def test_report_tables_timeline_and_worst_moments(tmp_path):
                   truth)
     analysis = collector.analysis(('standing', 'walking', 'sitting'), 0.02, {'bag': 'x'})
     summary = report.write_report(tmp_path, analysis)
-    assert [(r['horizon_ms'], r['windows']) for r in summary['mpjpe_mm']] == [(80, 200),
-                                                                               (160, 200)]
+    horizons = [(r['horizon_ms'], r['windows']) for r in summary['mpjpe_mm']]
+    assert horizons == [(80, 200), (160, 200)]
     assert summary['mpjpe_mm'][0]['mpjpe_mm'] == pytest.approx(0.75 * distance.mean() * 1000)
     labels = summary['labels']
     assert labels['changes'] == 1
