@@ -29,7 +29,7 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt)
 
-.PHONY: venv test demo bench train eval lint clean distclean
+.PHONY: venv test demo bench train eval model-card lint clean distclean
 
 venv: $(STAMP)
 
@@ -55,12 +55,26 @@ demo: venv
 bench: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench
 
+# The bundled model and its ablation without labels, side by side (one core each).
 train: venv
-	$(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml & main=$$!; \
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml & ablation=$$!; \
+	wait $$main && wait $$ablation
 
 eval: venv
 	@mkdir -p results
-	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --json results/eval.json
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test \
+		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--json results/eval.json --markdown results/eval.md \
+		--plot results/eval_errors.png --examples results/eval_examples.png
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
+		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--json results/eval_long.json --markdown results/eval_long.md
+
+model-card: venv
+	$(ROS_ENV) $(BIN)/python -m symlabel_ros.model_card --data $(DATA) \
+		--eval-json results/eval.json --long-json results/eval_long.json \
+		--output symlabel_ros/models/MODEL_CARD.md
 
 # Generated files; the venv stays (see distclean).
 clean:

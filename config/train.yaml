@@ -17,8 +17,10 @@ sgd_lr: 0.0001
 speeds: [0.85, 1.0, 1.15]
 mirror: true
 yaw_jitter_deg: 10.0
+any_heading_share: 0.5   # windows seen from a random heading (any walking direction)
+action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
 seed: 0
-threads: 1
+threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64
 forecaster_hidden: 128
 label_encoder_hidden: 64

@@ -1,0 +1,37 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The shipped numbers: results/eval.json comes from the bundled weights, the card from it."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from symlabel_ros import evaluation, model_card
+from symlabel_ros.predictor import BUNDLED_MODEL
+
+RESULTS = Path(__file__).resolve().parents[1] / 'results' / 'eval.json'
+
+
+def test_shipped_evaluation_is_what_the_bundled_weights_give(cmu_root, tmp_path):
+    shipped = json.loads(RESULTS.read_text())
+    fresh = tmp_path / 'eval.json'
+    assert evaluation.main(['--data', str(cmu_root), '--split', 'test', '--json', str(fresh),
+                            '--model', str(BUNDLED_MODEL), '--ablation',
+                            str(BUNDLED_MODEL.with_name('no_labels.pt'))]) == 0
+    fresh = json.loads(fresh.read_text())
+    assert fresh['windows'] == shipped['windows'] == 366
+    for method in ('symlabel', 'symlabel_no_labels', 'zero_velocity', 'constant_velocity'):
+        for frame in ('world', 'local'):
+            assert fresh['methods'][method][frame] == pytest.approx(
+                shipped['methods'][method][frame], abs=0.1), (method, frame)
+
+
+def test_card_quotes_the_report_and_checks_the_targets(cmu_root, tmp_path):
+    card = model_card.model_card(BUNDLED_MODEL, RESULTS, cmu_root)
+    report = json.loads(RESULTS.read_text())
+    world = report['methods']['symlabel']['world']
+    assert '| symlabel | world | ' + ' | '.join(f'{v:.1f}' for v in world) + ' |' in card
+    assert 'Targets of the issue, checked:' in card
+    assert 'mocap.cs.cmu.edu' in card
+    assert card.count('beats both baselines from 160 ms on') == 2
