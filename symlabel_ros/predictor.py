@@ -113,8 +113,16 @@ class Predictor:
             _from_storable(meta['label_scheme']))
 
     @classmethod
-    def load(cls, path: Optional[str] = None, device: str = 'cpu') -> 'Predictor':
-        """Load a model file; None or '' loads the bundled weights."""
+    def load(cls, path: Optional[str] = None, device: str = 'cpu',
+             threads: Optional[int] = None) -> 'Predictor':
+        """
+        Load a model file; None or '' loads the bundled weights.
+
+        ``threads`` sets torch's CPU threads; one is fastest beside a ROS executor's own
+        threads (the networks' small matrices gain little from more).
+        """
+        if threads is not None:
+            torch.set_num_threads(int(threads))
         path = Path(path) if path else BUNDLED_MODEL
         data = _read_model_file(path)
         try:

@@ -25,7 +25,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import QoSProfile
+from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -130,7 +130,9 @@ class Probe:
         self.node = rclpy.create_node('symlabel_probe', context=context)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
-        self.publisher = self.node.create_publisher(input_type, INPUT, QoSProfile(depth=10))
+        # Best effort, as a tracker publishes: with a reliable writer, Fast DDS here lost
+        # bursts of samples to the node's best-effort (sensor data) subscription.
+        self.publisher = self.node.create_publisher(input_type, INPUT, qos_profile_sensor_data)
         self.received = {name: [] for name in outputs}
         for name in outputs:
             message_type, topic = OUTPUTS[name]

@@ -38,6 +38,11 @@ from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason, RESETS
 
 INPUT_FORMATS = ('k4a_markers', 'pose_array')
+# Sensor-data QoS (best effort, volatile), but deep enough to hold a second of 60 Hz
+# input: a busy node must not lose frames into a gap that resets the histories.
+INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability,
+                       durability=qos_profile_sensor_data.durability,
+                       history=qos_profile_sensor_data.history)
 DEVICES = ('cpu', 'cuda')
 LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
@@ -117,6 +122,7 @@ class SymlabelNode(Node):
         self._declare('model_path', '', 'model file; empty: the bundled weights',
                       read_only=True)
         self._declare('device', 'cpu', 'inference device: cpu or cuda', read_only=True)
+        self._declare('threads', 1, 'CPU threads of inference (torch)', True, (1, 64))
         self._declare('max_persons', 8, 'persons tracked at most', True, (1, 64))
         self._declare('track_timeout', 1.0, 's a person may go unseen before it is dropped',
                       True, (0.05, 60.0))
@@ -148,7 +154,8 @@ class SymlabelNode(Node):
         device = self._param('device')
         if device not in DEVICES:
             raise StartupError(f'device must be one of {DEVICES}, got {device!r}')
-        return Predictor.load(self._param('model_path') or None, device)
+        return Predictor.load(self._param('model_path') or None, device,
+                              self._param('threads'))
 
     def _decoder(self):
         input_format = self._param('input_format')
@@ -167,7 +174,7 @@ class SymlabelNode(Node):
         message_type = MarkerArray if self._param('input_format') == 'k4a_markers' \
             else PoseArray
         self._subscription = self.create_subscription(
-            message_type, 'skeletons', self._on_skeletons, qos_profile_sensor_data)
+            message_type, 'skeletons', self._on_skeletons, INPUT_QOS)
         reliable = QoSProfile(depth=10)
         self._points_pub = self.create_publisher(PointCloud2, '~/forecast/points', reliable)
         self._trajectory_pub = self.create_publisher(
