@@ -199,12 +199,10 @@ class Settings:
 def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> Dict:
     """Build what the node publishes for one due state (as SymlabelNode._publish)."""
     header, poses = event.header, forecast.poses[rows]
-    ahead = forecast.times[None] + (event.grid_times
-                                    - messages.stamp_seconds(header.stamp))[:, None]
-    names = settings.predictor.label_names
-    lines = [messages.label_line(pid, names, observed[-1], future, times)
-             for pid, observed, future, times in
-             zip(event.ids, forecast.observed_labels[rows], forecast.labels[rows], ahead)]
+    ahead = messages.seconds_ahead(forecast.times, event.grid_times,
+                                   messages.stamp_seconds(header.stamp))
+    lines = messages.label_lines(event.ids, settings.predictor.label_names,
+                                 forecast.observed_labels[rows], forecast.labels[rows], ahead)
     return {
         f'{NODE}/forecast/points': messages.forecast_cloud(
             header, event.ids, poses, ahead, forecast.labels[rows]),

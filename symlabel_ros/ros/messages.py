@@ -10,7 +10,7 @@ copying (``cloud_array``).
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, Mapping, Sequence
+from typing import Dict, List, Mapping, Sequence
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -205,6 +205,25 @@ def label_line(person_id: int, label_names: Sequence[str], current: int,
             parts.append(f'{label_names[label]} in {t:.2f} s')
         previous = label
     return ' -> '.join(parts)
+
+
+def seconds_ahead(forecast_times: np.ndarray, grid_times: np.ndarray,
+                  stamp: float) -> np.ndarray:
+    """
+    Return [P, H] seconds of each forecast frame after the header stamp ``stamp``.
+
+    Forecasts start on each person's 50 Hz grid (``grid_times`` [P]), but the outputs
+    carry the last observation's stamp, so times are counted from there.
+    """
+    return forecast_times[None] + (np.asarray(grid_times) - stamp)[:, None]
+
+
+def label_lines(person_ids: Sequence[int], label_names: Sequence[str],
+                observed_labels: np.ndarray, labels: np.ndarray,
+                ahead: np.ndarray) -> List[str]:
+    """Write the label line of every person: observed [P, t] and future [P, H] ids."""
+    return [label_line(pid, label_names, observed[-1], future, times)
+            for pid, observed, future, times in zip(person_ids, observed_labels, labels, ahead)]
 
 
 def labels_message(lines: Sequence[str]) -> String:

@@ -283,18 +283,15 @@ class SymlabelNode(Node):
         self._publish(header, due, forecast, horizon)
 
     def _publish(self, header, due, forecast, horizon: float):
-        stamp = messages.stamp_seconds(header.stamp)
-        # Forecast times are counted from the header stamp, not from the 50 Hz grid.
-        ahead = forecast.times[None] + (due.times - stamp)[:, None]
+        ahead = messages.seconds_ahead(forecast.times, due.times,
+                                       messages.stamp_seconds(header.stamp))
         self._points_pub.publish(messages.forecast_cloud(
             header, due.ids, forecast.poses, ahead, forecast.labels))
         if self._trajectory_pub.get_subscription_count():
             self._trajectory_pub.publish(messages.forecast_trajectory(
                 header, due.ids, forecast.poses, ahead.max(axis=0)))
-        names = self._predictor.label_names
-        lines = [messages.label_line(pid, names, observed[-1], future, times)
-                 for pid, observed, future, times in
-                 zip(due.ids, forecast.observed_labels, forecast.labels, ahead)]
+        lines = messages.label_lines(due.ids, self._predictor.label_names,
+                                     forecast.observed_labels, forecast.labels, ahead)
         self._labels_pub.publish(messages.labels_message(lines))
         if self._publish_markers and self._markers_pub.get_subscription_count():
             self._markers_pub.publish(markers.forecast_markers(
