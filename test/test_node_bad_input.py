@@ -24,7 +24,7 @@ STAMP0 = 2000.0
 FRAME, OTHER_FRAME = 'depth_camera_link', 'other_camera'
 # Phase boundaries in ticks of the 30 Hz stream.
 NAN_FROM, GARBAGE_FROM, REPEAT_FROM, GAP_FROM, RETURN_AT, FRAME_AT, END = (
-    36, 54, 66, 76, 136, 174, 219)
+    36, 54, 66, 76, 136, 190, 235)
 OUTPUTS = ('points', 'markers', 'diagnostics')
 PARAMETERS = {'predict_every': 10, 'max_persons': 3, 'track_timeout': 3.0, 'max_gap': 0.5}
 
@@ -154,7 +154,8 @@ def test_problems_raise_the_diagnostic_level(bad_run):
 
 def test_a_gap_restarts_the_persons_history(bad_run):
     received = bad_run.k4a.received
-    # After the 2 s gap person 2 needs a full second of new history first.
+    # After the 2 s gap person 2 needs a full second of new history first, then is served
+    # again (0.8 s before the frame change: several forecasts at predict_every 10).
     assert not clouds(received, RETURN_AT, RETURN_AT + RATE - 2, 2)
     assert clouds(received, RETURN_AT + RATE, FRAME_AT, 2)
     deleted = [a for _, a in received['markers']
