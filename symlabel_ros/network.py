@@ -11,13 +11,14 @@ Poses are flattened [B, frames, 51] vectors in metres in the model frame. f_G pr
 per-frame displacements, which keeps long forecasts smooth and eases learning.
 
 Inference runs the free-running loops of d_F and f_G as ``torch.gru_cell`` steps on the
-``nn.GRU`` weights (the same arithmetic as calling the GRU one step at a time, without
-its per-call overhead), TorchScript-compiled where available.
+``nn.GRU`` weights: the same arithmetic as calling the GRU one step at a time, without
+its per-call overhead. Training runs the same loops with autograd.
 """
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
+import os
 from typing import Optional
-import warnings
 
 import torch
 from torch import nn
@@ -85,25 +86,10 @@ def generate_poses(state: torch.Tensor, prev: torch.Tensor, before: torch.Tensor
     return torch.stack(outputs, 1)
 
 
-# TorchScript versions of the loops above (same functions, same weights), made on first
-# use; None: eager only. They run where no gradient is needed (inference).
-_SCRIPTED = {}
-USE_TORCHSCRIPT = True
-
-
-def _loop(function):
-    """Return the scripted ``function`` for inference, else ``function`` itself."""
-    if not USE_TORCHSCRIPT or torch.is_grad_enabled():
-        return function
-    if function not in _SCRIPTED:
-        try:
-            with warnings.catch_warnings():
-                # torch.jit is deprecated but kept working; it runs these loops fastest.
-                warnings.simplefilter('ignore')
-                _SCRIPTED[function] = torch.jit.script(function)
-        except Exception:  # noqa: B902  no TorchScript (sources missing, old torch): eager
-            _SCRIPTED[function] = None
-    return _SCRIPTED[function] or function
+# Inference runs e_P and e_L's pass over the observed labels on a second thread
+# (SymLabelNet.forecast) where torch runs one thread on a CPU of several cores.
+PARALLEL_ENCODERS = True
+_POOL = None
 
 
 @dataclass
@@ -170,9 +156,9 @@ class LabelForecaster(nn.Module):
         d = self.decoder
         eye = torch.eye(past_onehot.shape[-1], dtype=past_onehot.dtype,
                         device=past_onehot.device)
-        return _loop(decode_labels)(state[0], past_onehot[:, -1].argmax(-1), eye,
-                                    d.weight_ih_l0, d.weight_hh_l0, d.bias_ih_l0,
-                                    d.bias_hh_l0, self.head.weight, self.head.bias, steps)
+        return decode_labels(state[0], past_onehot[:, -1].argmax(-1), eye, d.weight_ih_l0,
+                             d.weight_hh_l0, d.bias_ih_l0, d.bias_hh_l0, self.head.weight,
+                             self.head.bias, steps)
 
 
 class PoseGenerator(nn.Module):
@@ -193,13 +179,21 @@ class PoseGenerator(nn.Module):
         nn.init.zeros_(self.head.weight)
         nn.init.zeros_(self.head.bias)
 
-    def initial_state(self, poses, labels_onehot):
-        """Return p = [v_L, v_P]; labels_onehot covers observed and future frames."""
-        _, v_p = self.pose_encoder(with_velocity(poses))
+    def initial_state(self, poses, labels_onehot, label_state=None, pose_state=None):
+        """
+        Return p = [v_L, v_P]; labels_onehot covers observed and future frames.
+
+        ``label_state`` (v_L) and ``pose_state`` (v_P), [1, B, h], are the encoders'
+        states where the caller already ran them.
+        """
+        v_p = pose_state
+        if v_p is None:
+            _, v_p = self.pose_encoder(with_velocity(poses))
         if not self.use_labels:
             return v_p
-        _, v_l = self.label_encoder(labels_onehot)
-        return torch.cat([v_l, v_p], -1)
+        if label_state is None:
+            _, label_state = self.label_encoder(labels_onehot)
+        return torch.cat([label_state, v_p], -1)
 
     def _inputs(self, poses, before, labels):
         """Step inputs: pose, its displacement from ``before`` and (maybe) the label."""
@@ -214,20 +208,26 @@ class PoseGenerator(nn.Module):
         each generated frame. Warm-up steps take observed poses as input; forecast
         steps take the previous output.
         """
-        t = poses.shape[1]
         state = self.initial_state(poses, labels_onehot)
+        return self.generate(poses, labels_onehot, state, future, warmup)
+
+    def generate(self, poses, labels_onehot, state, future: int, warmup: int,
+                 keep_warmup: bool = True):
+        """Run f_G from the initial state; without ``keep_warmup`` return the forecast only."""
+        t = poses.shape[1]
         outputs = []
         if warmup > 0:
             prev = poses[:, t - warmup - 1:t - 1]
             before = poses[:, t - warmup - 2:t - warmup - 1] if t - warmup >= 2 else None
             inputs = self._inputs(prev, before, labels_onehot[:, t - warmup:t])
             out, state = self.cell(inputs, state)
-            outputs.append(prev + self.head(out))
+            if keep_warmup:
+                outputs.append(prev + self.head(out))
         labels = labels_onehot[:, t:t + future]
         if not self.use_labels:
             labels = labels[..., :0]
         c = self.cell
-        outputs.append(_loop(generate_poses)(
+        outputs.append(generate_poses(
             state[0], poses[:, t - 1], poses[:, t - 2], labels, c.weight_ih_l0,
             c.weight_hh_l0, c.bias_ih_l0, c.bias_hh_l0, self.head.weight, self.head.bias,
             future))
@@ -254,16 +254,61 @@ class SymLabelNet(nn.Module):
         Forecast end to end: argmax labels from f_L and f_F feed f_G.
 
         Returns (poses [B, future, 51], observed label logits [B, t, L],
-        future label logits [B, future, L]).
+        future label logits [B, future, L]). With one torch thread on a CPU of more
+        than one core, e_P and e_L's pass over the observed labels run on a second
+        thread while f_L and f_F run on this one (``PARALLEL_ENCODERS``); e_L then
+        goes on from its state over the forecast labels, which is the same as one
+        pass over all of them.
         """
+        gen = self.generator
+        moving = with_velocity(poses)
+        pool = _encoder_pool(poses)
+        pose_state = pool.submit(_final_state, gen.pose_encoder, moving) if pool else None
         observed_logits = self.labeler(poses)
         if observed_labels is None:
             observed_labels = observed_logits.argmax(-1)
         past = self.onehot(observed_labels)
-        future_logits = self.forecaster.forecast(poses, past, future)
-        labels = torch.cat([past, self.onehot(future_logits.argmax(-1))], 1)
-        generated = self.generator(poses, labels, future, warmup)
-        return generated[:, warmup:], observed_logits, future_logits
+        label_state = None
+        if gen.use_labels and pool:
+            label_state = pool.submit(_final_state, gen.label_encoder, past)
+        forecaster = self.forecaster
+        _, state = forecaster.encoder(torch.cat([moving, past], -1))
+        eye = torch.eye(self.cfg.num_labels, dtype=past.dtype, device=past.device)
+        decoder = _gru_weights(forecaster.decoder)
+        head = (forecaster.head.weight, forecaster.head.bias)
+        future_logits = decode_labels(state[0], observed_labels[:, -1], eye, *decoder, *head,
+                                      future)
+        future_onehot = self.onehot(future_logits.argmax(-1))
+        if label_state is not None:
+            label_state = label_state.result()
+            if future > 0:  # e_L goes on over the forecast labels
+                _, label_state = gen.label_encoder(future_onehot, label_state)
+        labels = torch.cat([past, future_onehot], 1)
+        pose_state = pose_state.result() if pose_state is not None else None
+        state = gen.initial_state(poses, labels, label_state, pose_state)
+        return (gen.generate(poses, labels, state, future, warmup, keep_warmup=False),
+                observed_logits, future_logits)
+
+
+def _final_state(gru: nn.GRU, inputs: torch.Tensor) -> torch.Tensor:
+    """Return the last hidden state of ``gru`` over ``inputs``, in inference mode."""
+    with torch.inference_mode():  # the mode is per thread
+        return gru(inputs)[1]
+
+
+def _encoder_pool(poses: torch.Tensor):
+    """Return the encoder thread where running encoders beside the rest pays, else None."""
+    global _POOL
+    if (not PARALLEL_ENCODERS or poses.device.type != 'cpu'
+            or torch.get_num_threads() != 1 or (os.cpu_count() or 1) < 2):
+        return None
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(1, thread_name_prefix='symlabel_encoders')
+    return _POOL
+
+
+def _gru_weights(gru: nn.GRU):
+    return (gru.weight_ih_l0, gru.weight_hh_l0, gru.bias_ih_l0, gru.bias_hh_l0)
 
 
 def pose_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:

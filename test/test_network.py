@@ -5,6 +5,7 @@
 import pytest
 import torch
 
+from symlabel_ros.benchmark import reference_forecast
 from symlabel_ros.network import (label_loss, LabelForecaster, NetConfig, pose_loss,
                                   PoseGenerator, PoseLabeler, SymLabelNet)
 
@@ -86,3 +87,29 @@ def test_losses_by_hand():
     assert pose_loss(pred, target).item() == pytest.approx(1.75)
     logits = torch.tensor([[[0.0, 0.0]]])
     assert label_loss(logits, torch.tensor([[1]])).item() == pytest.approx(0.693147, 1e-5)
+
+
+def test_generator_trains_through_the_free_running_loop():
+    gen = PoseGenerator(CFG)
+    torch.nn.init.normal_(gen.head.weight, std=0.1)
+    labels = SymLabelNet(CFG).onehot(torch.randint(0, 5, (3, 40 + 10)))
+    out = gen(_poses(), labels, 10, 4)
+    out.pow(2).mean().backward()
+    assert gen.cell.weight_hh_l0.grad.abs().sum() > 0
+    assert gen.label_encoder.weight_hh_l0.grad.abs().sum() > 0
+    with torch.no_grad():  # inference runs the same loop compiled
+        assert torch.allclose(gen(_poses(), labels, 10, 4), out, atol=1e-6)
+
+
+def test_inference_follows_weight_changes():
+    # The inference path caches weights of its own (e_L beside f_F): they must follow.
+    net = SymLabelNet(CFG).eval()
+    torch.nn.init.normal_(net.generator.head.weight, std=0.1)
+    poses = _poses(2, 50)
+    first = net.forecast(poses, 20, 8)[0]
+    with torch.no_grad():
+        net.generator.label_encoder.weight_hh_l0.mul_(2.0)
+        net.forecaster.decoder.bias_hh_l0.add_(0.5)
+    changed = net.forecast(poses, 20, 8)[0]
+    assert not torch.allclose(first, changed)
+    assert torch.allclose(changed, reference_forecast(net, poses, 20, 8)[0], atol=1e-5)

@@ -1,0 +1,120 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The benchmark runs and writes its reports; the optimised forecast is the same function.
+
+The benchmark runs on tiny settings (no timing is asserted: the machine is shared). The
+optimised inference path must compute what the eager reference path computes, on real
+CMU windows, to well under a millimetre.
+"""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from symlabel_ros import benchmark, dataset, network
+from symlabel_ros.labels import LabelScheme
+from symlabel_ros.network import NetConfig, SymLabelNet
+from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
+
+TOLERANCE_M = 1e-5
+BENCH_DOMAIN = 88
+
+
+@pytest.fixture(scope='module')
+def windows(cmu_root):
+    """Observed 50-frame windows of every CMU test file, stride 60 frames."""
+    out = [s.joints[start:start + 50] for s in dataset.load_cmu(cmu_root, 'test')
+           for start in range(0, len(s.joints) - 50, 60)]
+    return np.stack(out)
+
+
+def _random_predictor(sizes, use_labels=True, seed=0):
+    scheme = LabelScheme.create('kinematic')
+    torch.manual_seed(seed)
+    net = SymLabelNet(NetConfig(num_labels=len(scheme.label_names), use_labels=use_labels,
+                                **sizes))
+    torch.nn.init.normal_(net.generator.head.weight, std=0.01)
+    meta = {'history_frames': 50, 'default_warmup': 24, 'label_names': scheme.label_names,
+            'label_scheme': scheme.state_dict()}
+    return Predictor(net, meta)
+
+
+@pytest.fixture(scope='module')
+def predictors():
+    out = {'paper_random': _random_predictor(benchmark.PAPER_SIZES),
+           'small_no_labels': _random_predictor({'tcn_channels': 32}, use_labels=False)}
+    if BUNDLED_MODEL.is_file():
+        out['bundled'] = Predictor.load()
+    return out
+
+
+@pytest.mark.parametrize('name, horizon, warmup', [
+    ('bundled', 50, 24), ('bundled', 200, 24), ('bundled', 25, 0), ('bundled', 10, 1),
+    ('paper_random', 50, 24), ('small_no_labels', 50, 24), ('small_no_labels', 10, 1)])
+def test_optimised_forecast_is_the_reference_function(windows, predictors, name, horizon,
+                                                      warmup):
+    if name not in predictors:
+        pytest.skip(f'no bundled model at {BUNDLED_MODEL}')
+    predictor = predictors[name]
+    reference = benchmark.reference_predictor(predictor)
+    chosen = windows if horizon <= 50 else windows[::4]
+    # Batches as the evaluation makes them, and single persons as the node often has.
+    for batch in (chosen[:64], chosen[64:128], chosen[5:6]):
+        if not len(batch):
+            continue
+        after = predictor.forecast(batch, horizon, warmup)
+        before = reference.forecast(batch, horizon, warmup)
+        assert np.abs(after.poses - before.poses).max() < TOLERANCE_M
+        np.testing.assert_array_equal(after.labels, before.labels)
+        np.testing.assert_array_equal(after.observed_labels, before.observed_labels)
+        np.testing.assert_allclose(after.label_probs, before.label_probs, atol=1e-6)
+
+
+def test_encoders_on_a_second_thread_change_nothing(windows, predictors, monkeypatch):
+    predictor = predictors['paper_random']
+    monkeypatch.setattr(torch, 'get_num_threads', lambda: 1)  # the thread runs
+    beside = predictor.forecast(windows[:8], 50)
+    monkeypatch.setattr(network, 'PARALLEL_ENCODERS', False)
+    alone = predictor.forecast(windows[:8], 50)
+    np.testing.assert_array_equal(beside.poses, alone.poses)
+    np.testing.assert_array_equal(beside.labels, alone.labels)
+
+
+def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_path):
+    out_json, out_md = tmp_path / 'bench.json', tmp_path / 'bench.md'
+    rc = benchmark.main(['--sections', 'predictor,accuracy', '--data', str(cmu_root),
+                         '--models', 'default,paper', '--persons', '1,2', '--horizons', '1',
+                         '--threads', '1', '--repeats', '3', '--reference-repeats', '2',
+                         '--eval-stride', '200', '--json', str(out_json),
+                         '--markdown', str(out_md)])
+    assert rc == 0
+    results = json.loads(out_json.read_text())
+    rows = results['predictor']['rows']
+    assert {(r['model'], r['path'], r['persons']) for r in rows} == {
+        (m, p, n) for m in ('default', 'paper') for p in ('before', 'after') for n in (1, 2)}
+    assert all(r['n'] == (3 if r['path'] == 'after' else 2) for r in rows)
+    for entry in results['predictor']['same_function'].values():
+        assert entry['max_abs_pose_difference_m'] < TOLERANCE_M and entry['labels_equal']
+    accuracy = results['accuracy']['report']
+    assert 'zero_velocity' in accuracy['methods']
+    assert len(accuracy['methods']['zero_velocity']['world']) == len(accuracy['horizons_ms'])
+    text = out_md.read_text()
+    assert '## Predictor' in text and '## Accuracy' in text and 'speed-up' in text
+
+
+def test_benchmark_node_run_writes_figures(cmu_root, tmp_path):
+    out_json, out_md = tmp_path / 'bench.json', tmp_path / 'bench.md'
+    rc = benchmark.main(['--sections', 'node', '--data', str(cmu_root), '--persons', '2',
+                         '--seconds', '3', '--domain-id', str(BENCH_DOMAIN), '--node-threads', '1',
+                         '--json', str(out_json), '--markdown', str(out_md)])
+    assert rc == 0
+    (run,) = json.loads(out_json.read_text())['node']['runs']
+    assert run['persons'] == 2 and run['inputs_published'] == 150
+    for key in ('forecasts_per_s', 'skipped_forecasts', 'node_cpu_percent', 'node_rss_mb',
+                'latency_to_publication'):
+        assert key in run, run
+    assert run['forecast_messages'] > 0
+    assert '## Node end to end' in out_md.read_text()
