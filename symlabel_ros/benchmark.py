@@ -625,7 +625,7 @@ def markdown(results: Dict) -> str:
         mem = section['memory']
         out += [f'Same function: {same}.', '',
                 f'Memory of the benchmark process after the predictor runs: RSS '
-                f'{mem.get("rss_mb")} MB, peak {mem.get("max_rss_mb")} MB (torch, both '
+                f'{mem.get("rss_mb")} MB, peak {mem.get("max_rss_mb")} MB (torch, all '
                 'models, CMU data).', '']
     node = results.get('node')
     if node:

@@ -91,6 +91,9 @@ class DemoClient:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline and process.poll() is None:
             if self.publisher.get_subscription_count() > 0:
+                # Matched here; give the node's side of discovery a moment too, or the
+                # first best-effort frames are lost and look like a gap.
+                time.sleep(1.0)
                 return True
             time.sleep(0.1)
         return False
