@@ -38,10 +38,10 @@ from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason, RESETS
 
 INPUT_FORMATS = ('k4a_markers', 'pose_array')
-# Sensor-data QoS (best effort, volatile) with a queue of about 0.2-0.3 s of input: long
-# enough that a busy moment loses no frames (a gap would reset the histories), short
-# enough that a node that cannot keep up never works on stale input.
-INPUT_QOS = QoSProfile(depth=10, reliability=qos_profile_sensor_data.reliability,
+# Sensor-data QoS (best effort, volatile), but deep enough to hold a second of 60 Hz
+# input: a node that stalls for a moment must not lose frames into a gap that resets
+# the histories. (A node that cannot keep up at all then lags by up to that second.)
+INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability,
                        history=qos_profile_sensor_data.history)
 DEVICES = ('cpu', 'cuda')
