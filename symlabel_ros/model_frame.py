@@ -38,24 +38,22 @@ class ModelFrame:
         origin[:, 2] = 0.0
         return cls(origin, yaw)
 
-    def _rotation(self, sign: float) -> np.ndarray:
+    def _rotate(self, joints: np.ndarray, sign: float) -> np.ndarray:
+        """Turn [P, ..., 3] joints by sign * yaw about z (a batched matmul: fast)."""
         c, s = np.cos(self.yaw), np.sin(sign * self.yaw)
         rot = np.zeros((len(self.yaw), 3, 3))
         rot[:, 0, 0], rot[:, 0, 1] = c, -s
         rot[:, 1, 0], rot[:, 1, 1] = s, c
         rot[:, 2, 2] = 1.0
-        return rot
+        flat = joints.reshape(joints.shape[0], -1, 3)
+        return (flat @ rot.transpose(0, 2, 1)).reshape(joints.shape)
 
     def to_model(self, joints: np.ndarray) -> np.ndarray:
         """World joints [P, ..., 3] to the model frame."""
-        rot = self._rotation(-1.0)
-        shape = joints.shape
-        flat = joints.reshape(shape[0], -1, 3) - self.origin[:, None]
-        return np.einsum('pij,pnj->pni', rot, flat).reshape(shape)
+        shifted = joints.reshape(joints.shape[0], -1, 3) - self.origin[:, None]
+        return self._rotate(shifted, -1.0).reshape(joints.shape)
 
     def to_world(self, joints: np.ndarray) -> np.ndarray:
         """Model-frame joints [P, ..., 3] back to the world frame."""
-        rot = self._rotation(1.0)
-        shape = joints.shape
-        flat = np.einsum('pij,pnj->pni', rot, joints.reshape(shape[0], -1, 3))
-        return (flat + self.origin[:, None]).reshape(shape)
+        turned = self._rotate(joints, 1.0).reshape(joints.shape[0], -1, 3)
+        return (turned + self.origin[:, None]).reshape(joints.shape)
