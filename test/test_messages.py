@@ -2,15 +2,17 @@
 # SPDX-License-Identifier: Apache-2.0
 """Message adapters and builders: k4a markers, PoseArray, forecast outputs, RViz markers."""
 
-from geometry_msgs.msg import Pose
+from geometry_msgs.msg import Point, Pose
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 from rosbags.typesys import get_typestore, Stores
 from sensor_msgs.msg import PointField
-from visualization_msgs.msg import Marker
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, UVCoordinate
 
 from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
 
 HEADER = messages.make_header('depth_camera_link', 1234.5678)
@@ -31,21 +33,53 @@ def test_stamps_round_trip():
     assert messages.make_header('f', 3.9999999999).stamp.nanosec <= 999999999
 
 
-@pytest.mark.parametrize('deserialise', [False, True])
-def test_k4a_markers_round_trip(deserialise):
+def with_every_field_set(msg):
+    """Fill the variable-length fields a tracker leaves empty, to test the CDR walk."""
+    for i, marker in enumerate(msg.markers):
+        marker.ns = 'body' * (i % 3)
+        marker.text = 'x' * (i % 5)
+        marker.points = [Point(x=float(i))] * (i % 2)
+        marker.colors = [ColorRGBA(r=1.0)] * (i % 3)
+        marker.texture.header.frame_id = 'cam' * (i % 2)
+        marker.texture.format = 'png' * (i % 2)
+        marker.texture.data = list(range(i % 7))
+        marker.uv_coordinates = [UVCoordinate(u=0.5)] * (i % 2)
+        marker.mesh_resource = 'package://m' * (i % 2)
+        marker.mesh_file.filename = 'f' * (i % 3)
+        marker.mesh_file.data = list(range(i % 4))
+        marker.frame_locked = bool(i % 2)
+    return msg
+
+
+@pytest.mark.parametrize('read_as', ['rclpy', 'rosbags', 'cdr', 'cdr, every field set'])
+def test_k4a_markers_round_trip(read_as):
     bodies = {3: body(0), 12: body(1)}
     msg = messages.k4a_markers(HEADER, bodies)
     assert sorted(m.id for m in msg.markers) == sorted(
         b * 100 + j for b in bodies for j in range(32))
-    if deserialise:
+    if read_as == 'rosbags':
         msg = from_rosbags(msg, 'visualization_msgs/msg/MarkerArray')
-    observation = messages.from_k4a_markers(msg)
+    if read_as.startswith('cdr'):
+        if 'every field' in read_as:
+            msg = with_every_field_set(msg)
+        observation = messages.from_k4a_cdr(serialize_message(msg))
+    else:
+        observation = messages.from_k4a_markers(msg)
     assert observation.rejected == {}
     assert messages.stamp_seconds(observation.header.stamp) == pytest.approx(1234.5678)
     assert observation.header.frame_id == 'depth_camera_link'
     assert sorted(observation.bodies) == [3, 12]
     for b, joints in bodies.items():
         np.testing.assert_allclose(observation.bodies[b], joints, atol=1e-12)
+
+
+@pytest.mark.parametrize('damage', ['truncated', 'not CDR', 'empty'])
+def test_malformed_marker_bytes_raise_a_clear_error(damage):
+    data = bytes(serialize_message(messages.k4a_markers(HEADER, {1: body(0)})))
+    bad = {'truncated': data[:len(data) // 2], 'not CDR': b'\x07\x07' + data[2:],
+           'empty': b''}[damage]
+    with pytest.raises(MalformedMessage):
+        messages.from_k4a_cdr(bad)
 
 
 def test_k4a_joints_without_a_canonical_one_sit_at_the_nearest():

@@ -239,7 +239,7 @@ def test_diagnostics_report_rates_latency_and_persons(k4a_run):
     reports = [{kv.key: kv.value for kv in m.status[0].values} for m in during]
     print('k4a diagnostics: ' + ', '.join(f'{k} {v}' for k, v in reports[-1].items()))
     # Messages per second of arrival: 30 Hz (markers counted one by one would give ~1900).
-    assert 15.0 <= max(float(r['input_rate_hz']) for r in reports) <= 60.0
+    assert 20.0 <= max(float(r['input_rate_hz']) for r in reports) <= 45.0
     assert max(int(r['tracked_persons']) for r in reports) == 2
     assert max(float(r['forecasts_per_s']) for r in reports) > 1.0
     last = reports[-1]
@@ -289,9 +289,7 @@ def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last,
     per_second = 1.0 / np.median(np.diff(stamps))
     print(f'pose_array at {rate:.0f} Hz: {len(stamps)} forecasts, {per_second:.2f} Hz')
     assert len(stamps) >= 4, pose_array_run.log
-    # The node stalls now and then on this 2-core machine (issue 6: it does not yet keep
-    # up with 50 Hz), which skips a due forecast; 5 Hz is the target.
-    assert 2.5 <= per_second <= 6.0
+    assert 4.0 <= per_second <= 6.0  # predict_every 10 of 50 Hz frames: 5 Hz
     for cloud in clouds:
         points = messages.cloud_array(cloud)
         assert set(points['person']) == {0}
@@ -303,11 +301,9 @@ def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last,
 def test_pose_array_run_is_clean(pose_array_run):
     assert pose_array_run.exit_code == 0, pose_array_run.log
     rejected = {k: v for k, v in pose_array_run.diagnostics.items()
-                if k in ('stamp_backwards', 'stamp_duplicate', 'wrong_joint_count',
-                         'nan_joints_dropped')}
+                if k in ('stamp_backwards', 'stamp_duplicate', 'gap_reset', 'wrong_joint_count',
+                         'nan_joints_dropped', 'malformed_message')}
     assert set(rejected.values()) == {'0'}, pose_array_run.diagnostics
-    # A stall of the node (issue 6) can lose input into one gap; more would be a fault.
-    assert int(pose_array_run.diagnostics['gap_reset']) <= 1, pose_array_run.diagnostics
 
 
 def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):

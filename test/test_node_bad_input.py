@@ -4,8 +4,8 @@
 Bad input never stops the node: it keeps serving the good person and counts the rest.
 
 Person 1 walks through every phase of a 30 Hz Azure Kinect stream; person 2 (and two
-extra bodies) carry the faults: NaN joints, garbage marker ids, persons beyond
-max_persons, a duplicated and a backwards stamp, a 2 s gap, and finally a frame_id
+extra bodies) carry the faults: NaN joints, garbage marker ids, truncated messages,
+persons beyond max_persons, a duplicated and a backwards stamp, a 2 s gap, and finally a frame_id
 change for everyone. A second node takes PoseArrays with a wrong joint count.
 """
 
@@ -13,6 +13,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 from ros_helpers import (cmu_motion, continued, input_type, latest_diagnostics, NodeProcess,
                          pose_array_ticks, Probe, ros_context)
 from visualization_msgs.msg import Marker
@@ -55,6 +56,8 @@ def k4a_tick(walk: np.ndarray, wash: np.ndarray, i: int):
     if GARBAGE_FROM <= i < REPEAT_FROM:
         header = msg.markers[0].header
         msg.markers += [Marker(header=header, id=-5), Marker(header=header, id=2 * 100 + 40)]
+        if i % 4 == 0:  # serialised bytes cut short: a malformed message
+            return [msg, bytes(serialize_message(msg))[:1000]]
     if not REPEAT_FROM <= i < GAP_FROM:
         return [msg]
     if i % 2:
@@ -130,6 +133,7 @@ def test_diagnostics_count_every_fault(bad_run):
     assert counts['nan_joints_filled'] >= 10
     assert counts['nan_joints_dropped'] >= 1
     assert counts['bad_marker_id'] >= 2
+    assert counts['malformed_message'] >= 1
     assert counts['max_persons'] >= 1
     assert counts['stamp_duplicate'] >= 1
     assert counts['stamp_backwards'] >= 1

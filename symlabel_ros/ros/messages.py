@@ -21,6 +21,7 @@ from std_msgs.msg import ColorRGBA, Header, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
+from symlabel_ros.ros import marker_cdr
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, SOURCES
 
 K4A = SOURCES['k4abt']
@@ -105,19 +106,40 @@ def from_k4a_markers(msg) -> Observation:
     Markers with a negative id or a joint index beyond the 32 k4abt joints are counted
     as bad and skipped; joints a body lacks are NaN.
     """
+    markers = msg.markers
+    return _k4a_observation([(m.id, m.action, _position(m.pose)) for m in markers],
+                            lambda i: markers[i].header)
+
+
+def from_k4a_cdr(data: bytes) -> Observation:
+    """
+    Read the bodies of a serialised MarkerArray, as ``from_k4a_markers`` does.
+
+    Raises marker_cdr.MalformedMessage for bytes that are no MarkerArray.
+    """
+    markers = marker_cdr.read_marker_array(data)
+    return _k4a_observation(
+        [(m.marker_id, m.action, (m.x, m.y, m.z)) for m in markers],
+        lambda i: Header(frame_id=markers[i].frame_id,
+                         stamp=Time(sec=markers[i].sec, nanosec=markers[i].nanosec)))
+
+
+def _k4a_observation(markers, header_of) -> Observation:
+    """Bodies from (id, action, position) triples; the header is the first kept marker's."""
     joints: Dict[int, np.ndarray] = {}
-    header, bad = None, 0
-    for marker in msg.markers:
-        if marker.action != _MARKER_ADD:
+    first, bad = None, 0
+    for i, (marker_id, action, position) in enumerate(markers):
+        if action != _MARKER_ADD:
             continue
-        body, joint = divmod(marker.id, K4A_ID_STRIDE)
-        if marker.id < 0 or joint >= K4A.num_joints:
+        body, joint = divmod(marker_id, K4A_ID_STRIDE)
+        if marker_id < 0 or joint >= K4A.num_joints:
             bad += 1
             continue
-        header = header or marker.header
+        first = i if first is None else first
         body_joints = joints.setdefault(body, np.full((K4A.num_joints, 3), np.nan))
-        body_joints[joint] = _position(marker.pose)
+        body_joints[joint] = position
     bodies = {body: K4A.to_canonical(x) for body, x in joints.items()}
+    header = None if first is None else header_of(first)
     return Observation(header, bodies, {BAD_MARKER_ID: bad} if bad else {})
 
 

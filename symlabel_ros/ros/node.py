@@ -3,10 +3,14 @@
 """
 The ``symlabel`` node: tracked skeletons in, forecast poses, labels and markers out.
 
-Input callbacks only update the per-person histories, so they never fall behind; a
-guard condition wakes the inference callback (its own callback group), which forecasts
-the newest due state of every person in one batch. Due states that newer input
-overtook before inference took them are counted as skipped forecasts.
+Input callbacks only update the per-person histories, so they never fall behind; they
+wake the inference thread, which forecasts the newest due state of every person in one
+batch and publishes it. Due states that newer input overtook before inference took them
+are counted as skipped forecasts.
+
+ROS callbacks run on a single-threaded executor and inference on a plain thread of its
+own: rclpy's MultiThreadedExecutor re-polls in Python while a callback of a busy group
+is ready, which holds the GIL and slowed inference about four-fold.
 """
 
 from collections import Counter, deque
@@ -20,10 +24,9 @@ import numpy as np
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from sensor_msgs.msg import PointCloud2
@@ -34,6 +37,7 @@ from visualization_msgs.msg import MarkerArray
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason, RESETS
 
@@ -47,8 +51,9 @@ INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability
 DEVICES = ('cpu', 'cuda')
 LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
+MALFORMED = 'malformed_message'
 COUNTERS = tuple(r.value for r in Reason) + (messages.BAD_MARKER_ID,
-                                             messages.WRONG_JOINT_COUNT, SKIPPED)
+                                             messages.WRONG_JOINT_COUNT, MALFORMED, SKIPPED)
 # Counters that are routine (occluded joints, persons leaving), not a sign of trouble.
 ROUTINE = (Reason.NAN_FILLED.value, Reason.EXPIRED.value)
 WARNINGS = {
@@ -61,6 +66,7 @@ WARNINGS = {
     Reason.MAX_PERSONS: 'ignored a person beyond max_persons',
     messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
     messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
+    MALFORMED: 'dropped a message that is no well-formed MarkerArray',
 }
 
 
@@ -160,8 +166,8 @@ class SymlabelNode(Node):
 
     def _decoder(self):
         input_format = self._param('input_format')
-        if input_format == 'k4a_markers':
-            return messages.from_k4a_markers
+        if input_format == 'k4a_markers':  # read from the serialised bytes (raw=True)
+            return messages.from_k4a_cdr
         if input_format == 'pose_array':
             try:
                 layout = messages.PoseArrayLayout(self._param('joint_names'))
@@ -172,10 +178,10 @@ class SymlabelNode(Node):
                            f'got {input_format!r}')
 
     def _create_interfaces(self):
-        message_type = MarkerArray if self._param('input_format') == 'k4a_markers' \
-            else PoseArray
+        raw = self._param('input_format') == 'k4a_markers'
         self._subscription = self.create_subscription(
-            message_type, 'skeletons', self._on_skeletons, INPUT_QOS)
+            MarkerArray if raw else PoseArray, 'skeletons', self._on_skeletons, INPUT_QOS,
+            raw=raw)
         reliable = QoSProfile(depth=10)
         self._points_pub = self.create_publisher(PointCloud2, '~/forecast/points', reliable)
         self._trajectory_pub = self.create_publisher(
@@ -183,8 +189,10 @@ class SymlabelNode(Node):
         self._labels_pub = self.create_publisher(String, '~/labels', reliable)
         self._markers_pub = self.create_publisher(MarkerArray, '~/markers', reliable)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', reliable)
-        self._guard = self.create_guard_condition(
-            self._forecast, callback_group=MutuallyExclusiveCallbackGroup())
+        self._wake, self._stopping = threading.Event(), False
+        self._inference = threading.Thread(target=self._inference_loop,
+                                           name='symlabel_inference', daemon=True)
+        self._inference.start()
         self.create_timer(1.0, self._diagnose, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters -----------------------------------------------------------------------
@@ -220,10 +228,13 @@ class SymlabelNode(Node):
     # --- input ----------------------------------------------------------------------------
 
     def _on_skeletons(self, msg):
-        observation = self._decode(msg)
+        try:
+            observation = self._decode(msg)
+        except MalformedMessage:
+            observation = messages.Observation(rejected={MALFORMED: 1})
         with self._lock:
             vanished = self._ingest(observation)
-        self._guard.trigger()
+        self._wake.set()
         self._delete_markers(vanished)
 
     def _ingest(self, observation: messages.Observation):
@@ -269,6 +280,27 @@ class SymlabelNode(Node):
         return self._warn_loggers[reason]
 
     # --- forecast -------------------------------------------------------------------------
+
+    def _inference_loop(self):
+        """Forecast whatever is due each time input arrives, until the node is destroyed."""
+        while True:
+            self._wake.wait()
+            self._wake.clear()
+            if self._stopping or not self.context.ok():
+                return
+            try:
+                self._forecast()
+            except Exception as error:  # a dead inference thread would forecast nothing
+                if self._stopping or not self.context.ok():
+                    return
+                self.get_logger().error(f'forecast failed: {error!r}',
+                                        throttle_duration_sec=2.0)
+
+    def destroy_node(self):
+        self._stopping = True
+        self._wake.set()
+        self._inference.join(5.0)
+        return super().destroy_node()
 
     def _forecast(self):
         with self._lock:
@@ -356,7 +388,7 @@ def main(args=None) -> int:
         rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {error}')
         rclpy.try_shutdown()
         return 1
-    executor = MultiThreadedExecutor(num_threads=2)
+    executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         executor.spin()
