@@ -20,7 +20,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/models', glob(package_name + '/models/*.pt')),
     ],
-    install_requires=['numpy', 'setuptools'],
+    install_requires=['numpy', 'setuptools', 'threadpoolctl'],
     zip_safe=True,
     maintainer='The symlabel_ros Authors',
     maintainer_email='maintainers@symlabel-ros.invalid',

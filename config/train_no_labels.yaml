@@ -9,8 +9,8 @@ history: 50          # observed frames t (1 s at 50 Hz)
 future: 50           # forecast frames trained on (1 s)
 warmup: 24           # w
 batch_size: 64       # the paper uses 16; 64 trains faster per sample on 2 CPU cores
-adam_epochs: 26
-sgd_epochs: 3
+adam_epochs: 36
+sgd_epochs: 4
 steps_per_epoch: 150
 adam_lr: 0.0005
 sgd_lr: 0.0001
@@ -23,5 +23,5 @@ seed: 0
 threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64
 forecaster_hidden: 128
-label_encoder_hidden: 64
-pose_encoder_hidden: 256
+label_encoder_hidden: 32
+pose_encoder_hidden: 128

@@ -7,8 +7,9 @@ Three sections, each optional (``--sections``):
 
 - ``predictor``: milliseconds per ``Predictor.forecast`` call (median, p99) for 1, 4
   and 8 persons at horizons 1 s and 4 s after warm-up, for the bundled model and a
-  paper-sized network (random weights), on the optimised path ('after') and on
-  ``reference_forecast``, the eager path the optimisation started from ('before');
+  paper-sized network (random weights), on the shipped numpy engine ('after'), the
+  torch engine ('torch') and ``reference_forecast``, the eager path the optimisation
+  started from ('before');
   model load time, parameters, peak memory.
 - ``node``: the real node as a process fed real CMU walking motion as k4a markers at
   50 Hz: latency from an input's publication (its stamp is the wall clock at
@@ -39,9 +40,10 @@ import time
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 import torch
 
-from symlabel_ros import dataset, evaluation, network
+from symlabel_ros import dataset, evaluation
 from symlabel_ros.labels import LabelScheme
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor, save_model
@@ -118,9 +120,14 @@ class ReferenceNet:
 
 def reference_predictor(predictor: Predictor) -> Predictor:
     """Return a Predictor of the same model that forecasts on the reference path."""
-    reference = Predictor(predictor.net, predictor.meta, predictor.device)
+    reference = torch_predictor(predictor)
     reference.net = ReferenceNet(predictor.net)
     return reference
+
+
+def torch_predictor(predictor: Predictor) -> Predictor:
+    """Return a Predictor of the same model on the torch engine (SymLabelNet.forecast)."""
+    return Predictor(predictor.net, predictor.meta, predictor.device, engine='torch')
 
 
 # --------------------------------------------------------------------------- helpers
@@ -296,15 +303,17 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
     for model_name, entry in models.items():
         predictor = entry['predictor']
         t = predictor.history_frames
-        paths = {'after': predictor, 'before': reference_predictor(predictor)}
+        paths = {'after': predictor, 'torch': torch_predictor(predictor),
+                 'before': reference_predictor(predictor)}
         for n_threads in (threads if model_name == 'default' else threads[:1]):
-            torch.set_num_threads(n_threads)
+            set_threads(n_threads)
             for count in persons:
                 history = motion[:count, :t]
                 for horizon in horizons_s:
                     frames = int(round(horizon * RATE_HZ))
                     times = time_forecasts(paths, history, frames,
-                                           {'after': repeats, 'before': reference_repeats},
+                                           {'after': repeats, 'torch': reference_repeats,
+                                            'before': reference_repeats},
                                            max_seconds=max_seconds)
                     for path_name, values in times.items():
                         row = {'model': model_name, 'path': path_name, 'threads': n_threads,
@@ -313,7 +322,7 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
                         log(f'predictor {model_name} {path_name} threads={n_threads} '
                             f'persons={count} horizon={horizon:g}s: median '
                             f'{row["median_ms"]:.2f} ms, p99 {row["p99_ms"]:.2f} ms')
-    torch.set_num_threads(initial_threads)
+    set_threads(initial_threads)
     # Same function: the largest pose difference between the paths on these histories.
     differences = {}
     for model_name, entry in models.items():
@@ -329,8 +338,13 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
     memory['max_rss_mb'] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     return {'rows': rows, 'same_function': differences, 'memory': memory,
             'models': {name: {k: v for k, v in entry.items() if k != 'predictor'}
-                       for name, entry in models.items()},
-            'parallel_encoders': network.PARALLEL_ENCODERS}
+                       for name, entry in models.items()}}
+
+
+def set_threads(count: int):
+    """CPU threads of torch and of numpy's BLAS."""
+    torch.set_num_threads(count)
+    threadpool_limits(count, user_api='blas')
 
 
 def _find(rows, **keys):
@@ -568,11 +582,14 @@ def markdown(results: Dict) -> str:
     if section:
         rows = section['rows']
         out += ['## Predictor: milliseconds per forecast, median / p99', '',
-                "'after': the optimised `SymLabelNet.forecast`; 'before': "
-                '`benchmark.reference_forecast`, the eager path it started from (same '
+                "'after': the shipped path, the numpy engine (`inference.NumpyNet`); "
+                "'torch': `SymLabelNet.forecast` (torch.gru_cell loops, the engine of "
+                "GPUs and of training's validation); 'before': "
+                '`benchmark.reference_forecast`, the eager path it all started from (same '
                 'weights, one `nn.GRU` call per step). Wall time of `Predictor.forecast` '
-                '(model frame in and out included) after warm-up; the two paths are timed '
-                'call by call in turn, so that both see the same machine.', '']
+                '(model frame in and out included) after warm-up; the paths are timed '
+                'call by call in turn, so that all see the same machine. Threads: of '
+                "torch and of numpy's BLAS.", '']
         keys = sorted({(r['model'], r['threads']) for r in rows},
                       key=lambda k: (k[0] != 'default', k[1]))
         persons = sorted({r['persons'] for r in rows})
@@ -582,7 +599,7 @@ def markdown(results: Dict) -> str:
         out += ['| model | threads | path | ' + ' | '.join(heads) + ' |',
                 '|---|---:|---|' + '---:|' * len(heads)]
         for model, n_threads in keys:
-            for path in ('before', 'after'):
+            for path in ('before', 'torch', 'after'):
                 cells = [_cell(_find(rows, model=model, threads=n_threads, path=path,
                                      persons=p, horizon_s=h)) for h in horizons for p in persons]
                 out.append(f'| {model} | {n_threads} | {path} | ' + ' | '.join(cells) + ' |')

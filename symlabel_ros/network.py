@@ -10,14 +10,13 @@ e_L over past + future labels and e_P over past poses), starting w frames early.
 Poses are flattened [B, frames, 51] vectors in metres in the model frame. f_G predicts
 per-frame displacements, which keeps long forecasts smooth and eases learning.
 
-Inference runs the free-running loops of d_F and f_G as ``torch.gru_cell`` steps on the
-``nn.GRU`` weights: the same arithmetic as calling the GRU one step at a time, without
-its per-call overhead. Training runs the same loops with autograd.
+The free-running loops of d_F and f_G run as ``torch.gru_cell`` steps on the ``nn.GRU``
+weights: the same arithmetic as calling the GRU one step at a time, without its per-call
+overhead; training runs them with autograd. CPU inference runs a numpy copy of the
+trained weights (``symlabel_ros.inference``).
 """
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
-import os
 from typing import Optional
 
 import torch
@@ -86,12 +85,6 @@ def generate_poses(state: torch.Tensor, prev: torch.Tensor, before: torch.Tensor
     return torch.stack(outputs, 1)
 
 
-# Inference runs e_P and e_L's pass over the observed labels on a second thread
-# (SymLabelNet.forecast) where torch runs one thread on a CPU of several cores.
-PARALLEL_ENCODERS = True
-_POOL = None
-
-
 @dataclass
 class NetConfig:
     """Sizes of the networks; the paper's are 256 / 512 / 256 / 512."""
@@ -153,12 +146,11 @@ class LabelForecaster(nn.Module):
     def forecast(self, poses, past_onehot, steps: int):
         """Inference: each step feeds back the argmax of the previous one."""
         state = self.encode(poses, past_onehot)
-        d = self.decoder
         eye = torch.eye(past_onehot.shape[-1], dtype=past_onehot.dtype,
                         device=past_onehot.device)
-        return decode_labels(state[0], past_onehot[:, -1].argmax(-1), eye, d.weight_ih_l0,
-                             d.weight_hh_l0, d.bias_ih_l0, d.bias_hh_l0, self.head.weight,
-                             self.head.bias, steps)
+        return decode_labels(state[0], past_onehot[:, -1].argmax(-1), eye,
+                             *_gru_weights(self.decoder), self.head.weight, self.head.bias,
+                             steps)
 
 
 class PoseGenerator(nn.Module):
@@ -179,21 +171,13 @@ class PoseGenerator(nn.Module):
         nn.init.zeros_(self.head.weight)
         nn.init.zeros_(self.head.bias)
 
-    def initial_state(self, poses, labels_onehot, label_state=None, pose_state=None):
-        """
-        Return p = [v_L, v_P]; labels_onehot covers observed and future frames.
-
-        ``label_state`` (v_L) and ``pose_state`` (v_P), [1, B, h], are the encoders'
-        states where the caller already ran them.
-        """
-        v_p = pose_state
-        if v_p is None:
-            _, v_p = self.pose_encoder(with_velocity(poses))
+    def initial_state(self, poses, labels_onehot):
+        """Return p = [v_L, v_P]; labels_onehot covers observed and future frames."""
+        _, v_p = self.pose_encoder(with_velocity(poses))
         if not self.use_labels:
             return v_p
-        if label_state is None:
-            _, label_state = self.label_encoder(labels_onehot)
-        return torch.cat([label_state, v_p], -1)
+        _, v_l = self.label_encoder(labels_onehot)
+        return torch.cat([v_l, v_p], -1)
 
     def _inputs(self, poses, before, labels):
         """Step inputs: pose, its displacement from ``before`` and (maybe) the label."""
@@ -226,11 +210,9 @@ class PoseGenerator(nn.Module):
         labels = labels_onehot[:, t:t + future]
         if not self.use_labels:
             labels = labels[..., :0]
-        c = self.cell
         outputs.append(generate_poses(
-            state[0], poses[:, t - 1], poses[:, t - 2], labels, c.weight_ih_l0,
-            c.weight_hh_l0, c.bias_ih_l0, c.bias_hh_l0, self.head.weight, self.head.bias,
-            future))
+            state[0], poses[:, t - 1], poses[:, t - 2], labels, *_gru_weights(self.cell),
+            self.head.weight, self.head.bias, future))
         return torch.cat(outputs, 1) if len(outputs) > 1 else outputs[0]
 
 
@@ -254,57 +236,19 @@ class SymLabelNet(nn.Module):
         Forecast end to end: argmax labels from f_L and f_F feed f_G.
 
         Returns (poses [B, future, 51], observed label logits [B, t, L],
-        future label logits [B, future, L]). With one torch thread on a CPU of more
-        than one core, e_P and e_L's pass over the observed labels run on a second
-        thread while f_L and f_F run on this one (``PARALLEL_ENCODERS``); e_L then
-        goes on from its state over the forecast labels, which is the same as one
-        pass over all of them.
+        future label logits [B, future, L]). Validation and GPU inference run this;
+        CPU inference runs the same arithmetic in numpy (``inference.NumpyNet``).
         """
-        gen = self.generator
-        moving = with_velocity(poses)
-        pool = _encoder_pool(poses)
-        pose_state = pool.submit(_final_state, gen.pose_encoder, moving) if pool else None
         observed_logits = self.labeler(poses)
         if observed_labels is None:
             observed_labels = observed_logits.argmax(-1)
         past = self.onehot(observed_labels)
-        label_state = None
-        if gen.use_labels and pool:
-            label_state = pool.submit(_final_state, gen.label_encoder, past)
-        forecaster = self.forecaster
-        _, state = forecaster.encoder(torch.cat([moving, past], -1))
-        eye = torch.eye(self.cfg.num_labels, dtype=past.dtype, device=past.device)
-        decoder = _gru_weights(forecaster.decoder)
-        head = (forecaster.head.weight, forecaster.head.bias)
-        future_logits = decode_labels(state[0], observed_labels[:, -1], eye, *decoder, *head,
-                                      future)
-        future_onehot = self.onehot(future_logits.argmax(-1))
-        if label_state is not None:
-            label_state = label_state.result()
-            if future > 0:  # e_L goes on over the forecast labels
-                _, label_state = gen.label_encoder(future_onehot, label_state)
-        labels = torch.cat([past, future_onehot], 1)
-        pose_state = pose_state.result() if pose_state is not None else None
-        state = gen.initial_state(poses, labels, label_state, pose_state)
-        return (gen.generate(poses, labels, state, future, warmup, keep_warmup=False),
+        future_logits = self.forecaster.forecast(poses, past, future)
+        labels = torch.cat([past, self.onehot(future_logits.argmax(-1))], 1)
+        generator = self.generator
+        state = generator.initial_state(poses, labels)
+        return (generator.generate(poses, labels, state, future, warmup, keep_warmup=False),
                 observed_logits, future_logits)
-
-
-def _final_state(gru: nn.GRU, inputs: torch.Tensor) -> torch.Tensor:
-    """Return the last hidden state of ``gru`` over ``inputs``, in inference mode."""
-    with torch.inference_mode():  # the mode is per thread
-        return gru(inputs)[1]
-
-
-def _encoder_pool(poses: torch.Tensor):
-    """Return the encoder thread where running encoders beside the rest pays, else None."""
-    global _POOL
-    if (not PARALLEL_ENCODERS or poses.device.type != 'cpu'
-            or torch.get_num_threads() != 1 or (os.cpu_count() or 1) < 2):
-        return None
-    if _POOL is None:
-        _POOL = ThreadPoolExecutor(1, thread_name_prefix='symlabel_encoders')
-    return _POOL
 
 
 def _gru_weights(gru: nn.GRU):

@@ -13,9 +13,11 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 import torch
 
 from symlabel_ros import labels as label_schemes
+from symlabel_ros.inference import NumpyNet
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import DT, RATE_HZ
@@ -23,6 +25,7 @@ from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 
 
 MODEL_FORMAT = 'symlabel_ros.model/1'
+ENGINES = ('numpy', 'torch')  # CPU inference: numpy copy of the weights, or the torch modules
 BUNDLED_MODEL = Path(__file__).resolve().parent / 'models' / 'default.pt'
 MODEL_FRAME = ('heading-aligned: origin at the ground projection of the last observed '
                'pelvis, +x the facing direction, z up')
@@ -102,9 +105,15 @@ def _read_model_file(path: Path) -> dict:
 class Predictor:
     """Forecasts future joints and labels for a batch of persons."""
 
-    def __init__(self, net: SymLabelNet, meta: dict, device: str = 'cpu'):
+    def __init__(self, net: SymLabelNet, meta: dict, device: str = 'cpu',
+                 engine: str = 'numpy'):
+        if engine not in ENGINES:
+            raise ValueError(f'engine must be one of {ENGINES}, got {engine!r}')
         self.net = net.to(device).eval()
         self.device = device
+        # On the CPU the numpy copy forecasts (several times faster than torch's ops).
+        self.engine = 'numpy' if engine == 'numpy' and device == 'cpu' else 'torch'
+        self._numpy_net = NumpyNet(self.net) if self.engine == 'numpy' else None
         self.meta = meta
         self.history_frames = int(meta['history_frames'])
         self.default_warmup = int(meta['default_warmup'])
@@ -114,15 +123,20 @@ class Predictor:
 
     @classmethod
     def load(cls, path: Optional[str] = None, device: str = 'cpu',
-             threads: Optional[int] = None) -> 'Predictor':
+             threads: Optional[int] = None, engine: str = 'numpy') -> 'Predictor':
         """
         Load a model file; None or '' loads the bundled weights.
 
-        ``threads`` sets torch's CPU threads; one is fastest beside a ROS executor's own
-        threads (the networks' small matrices gain little from more).
+        ``engine`` 'numpy' (the default) forecasts on the CPU with numpy copies of the
+        weights, 'torch' with the torch modules (always so on a GPU).
+
+        ``threads`` sets the CPU threads of torch and of numpy's BLAS (process-wide);
+        one, the default for BLAS, is fastest: the matrices of a forecast are small, and
+        more threads only contend with each other and with a ROS executor.
         """
         if threads is not None:
             torch.set_num_threads(int(threads))
+        threadpool_limits(int(threads or 1), user_api='blas')
         path = Path(path) if path else BUNDLED_MODEL
         data = _read_model_file(path)
         try:
@@ -133,7 +147,7 @@ class Predictor:
                                  f'{error}') from None
         if device != 'cpu' and not torch.cuda.is_available():
             raise ModelFileError(f'device {device!r} requested but CUDA is not available')
-        return cls(net, data, device)
+        return cls(net, data, device, engine)
 
     @property
     def training_info(self) -> dict:
@@ -166,16 +180,25 @@ class Predictor:
         persons = len(history)
         frame = ModelFrame.from_pose(history[:, -1])
         local = frame.to_model(history).reshape(persons, self.history_frames, -1)
-        poses = torch.from_numpy(local.astype(np.float32)).to(self.device)
-        future, observed_logits, future_logits = self.net.forecast(poses, horizon_frames,
-                                                                   warmup)
-        future = future.cpu().numpy().astype(float).reshape(persons, horizon_frames,
-                                                            NUM_JOINTS, 3)
-        observed_probs = torch.softmax(observed_logits, -1).cpu().numpy()
-        future_probs = torch.softmax(future_logits, -1).cpu().numpy()
+        future, observed_logits, future_logits = self._run(local.astype(np.float32),
+                                                           horizon_frames, warmup)
+        future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
+        observed_probs, future_probs = _softmax(observed_logits), _softmax(future_logits)
         return Forecast(poses=frame.to_world(future),
                         labels=future_probs.argmax(-1),
                         label_probs=future_probs,
                         observed_labels=observed_probs.argmax(-1),
                         observed_label_probs=observed_probs,
                         times=np.arange(1, horizon_frames + 1) * DT)
+
+    def _run(self, poses: np.ndarray, future: int, warmup: int):
+        """Run the network: numpy poses, observed and future label logits."""
+        if self.engine == 'numpy':
+            return self._numpy_net.forecast(poses, future, warmup)
+        outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup)
+        return tuple(x.cpu().numpy() for x in outputs)
+
+
+def _softmax(logits: np.ndarray) -> np.ndarray:
+    exp = np.exp(logits - logits.max(-1, keepdims=True))
+    return exp / exp.sum(-1, keepdims=True)

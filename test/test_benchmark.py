@@ -3,9 +3,9 @@
 """
 The benchmark runs and writes its reports; the optimised forecast is the same function.
 
-The benchmark runs on tiny settings (no timing is asserted: the machine is shared). The
-optimised inference path must compute what the eager reference path computes, on real
-CMU windows, to well under a millimetre.
+The benchmark runs on tiny settings (no timing is asserted: the machine is shared). Both
+inference engines (numpy, the default on the CPU, and torch) must compute what the eager
+reference path computes, on real CMU windows, to well under a millimetre.
 """
 
 import json
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros import benchmark, dataset, network
+from symlabel_ros import benchmark, dataset
 from symlabel_ros.labels import LabelScheme
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
@@ -51,14 +51,18 @@ def predictors():
     return out
 
 
+@pytest.mark.parametrize('engine', ['numpy', 'torch'])
 @pytest.mark.parametrize('name, horizon, warmup', [
     ('bundled', 50, 24), ('bundled', 200, 24), ('bundled', 25, 0), ('bundled', 10, 1),
     ('paper_random', 50, 24), ('small_no_labels', 50, 24), ('small_no_labels', 10, 1)])
 def test_optimised_forecast_is_the_reference_function(windows, predictors, name, horizon,
-                                                      warmup):
+                                                      warmup, engine):
     if name not in predictors:
         pytest.skip(f'no bundled model at {BUNDLED_MODEL}')
     predictor = predictors[name]
+    if engine == 'torch':
+        predictor = benchmark.torch_predictor(predictor)
+    assert predictor.engine == engine
     reference = benchmark.reference_predictor(predictor)
     chosen = windows if horizon <= 50 else windows[::4]
     # Batches as the evaluation makes them, and single persons as the node often has.
@@ -70,17 +74,8 @@ def test_optimised_forecast_is_the_reference_function(windows, predictors, name,
         assert np.abs(after.poses - before.poses).max() < TOLERANCE_M
         np.testing.assert_array_equal(after.labels, before.labels)
         np.testing.assert_array_equal(after.observed_labels, before.observed_labels)
-        np.testing.assert_allclose(after.label_probs, before.label_probs, atol=1e-6)
-
-
-def test_encoders_on_a_second_thread_change_nothing(windows, predictors, monkeypatch):
-    predictor = predictors['paper_random']
-    monkeypatch.setattr(torch, 'get_num_threads', lambda: 1)  # the thread runs
-    beside = predictor.forecast(windows[:8], 50)
-    monkeypatch.setattr(network, 'PARALLEL_ENCODERS', False)
-    alone = predictor.forecast(windows[:8], 50)
-    np.testing.assert_array_equal(beside.poses, alone.poses)
-    np.testing.assert_array_equal(beside.labels, alone.labels)
+        # float32 rounding of a different order of operations, over up to 200 steps
+        np.testing.assert_allclose(after.label_probs, before.label_probs, atol=2e-5)
 
 
 def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_path):
@@ -94,7 +89,8 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
     results = json.loads(out_json.read_text())
     rows = results['predictor']['rows']
     assert {(r['model'], r['path'], r['persons']) for r in rows} == {
-        (m, p, n) for m in ('default', 'paper') for p in ('before', 'after') for n in (1, 2)}
+        (m, p, n) for m in ('default', 'paper') for p in ('before', 'torch', 'after')
+        for n in (1, 2)}
     assert all(r['n'] == (3 if r['path'] == 'after' else 2) for r in rows)
     for entry in results['predictor']['same_function'].values():
         assert entry['max_abs_pose_difference_m'] < TOLERANCE_M and entry['labels_equal']

@@ -97,12 +97,12 @@ def test_generator_trains_through_the_free_running_loop():
     out.pow(2).mean().backward()
     assert gen.cell.weight_hh_l0.grad.abs().sum() > 0
     assert gen.label_encoder.weight_hh_l0.grad.abs().sum() > 0
-    with torch.no_grad():  # inference runs the same loop compiled
+    with torch.no_grad():  # inference runs the same loop without autograd
         assert torch.allclose(gen(_poses(), labels, 10, 4), out, atol=1e-6)
 
 
 def test_inference_follows_weight_changes():
-    # The inference path caches weights of its own (e_L beside f_F): they must follow.
+    # The free-running loops read the modules' weights at each call: changes must show.
     net = SymLabelNet(CFG).eval()
     torch.nn.init.normal_(net.generator.head.weight, std=0.1)
     poses = _poses(2, 50)

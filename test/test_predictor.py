@@ -92,3 +92,14 @@ def test_bad_model_files(tmp_path):
     torch.save({'format': 'something/else'}, other)
     with pytest.raises(ModelFileError, match='is not a'):
         Predictor.load(other)
+
+
+def test_engines_forecast_the_same(predictor, walking):
+    torch_engine = Predictor(predictor.net, predictor.meta, engine='torch')
+    assert predictor.engine == 'numpy' and torch_engine.engine == 'torch'
+    history = walking[None, :60]
+    a, b = predictor.forecast(history, 50), torch_engine.forecast(history, 50)
+    assert np.abs(a.poses - b.poses).max() < 1e-5
+    np.testing.assert_array_equal(a.labels, b.labels)
+    with pytest.raises(ValueError, match='engine'):
+        Predictor(predictor.net, predictor.meta, engine='onnx')

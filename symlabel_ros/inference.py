@@ -1,0 +1,205 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+CPU inference of a trained SymLabelNet in numpy: the same forecast, several times faster.
+
+A forecast is about 300 sequential GRU steps on small matrices (1 to 8 persons). Each
+torch op costs several microseconds of dispatch, which made up most of the time, and
+torch's matrix-vector products are slower than numpy's on this class of CPU. Here every
+step is a handful of numpy calls on float32 arrays, with the input projections of the
+encoders computed for all frames at once.
+
+``NumpyNet(net)`` copies the weights of a ``network.SymLabelNet``; training and GPU
+inference keep using the torch modules, whose forecast this one matches to float32
+rounding (test_inference).
+"""
+
+from typing import NamedTuple, Optional
+
+import numpy as np
+from torch import nn
+
+from symlabel_ros.network import SymLabelNet, VELOCITY_SCALE
+
+
+def _array(tensor) -> np.ndarray:
+    return tensor.detach().cpu().numpy().astype(np.float32)
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * np.tanh(0.5 * x) + 0.5  # one ufunc call fewer than 1 / (1 + exp(-x))
+
+
+class Gru(NamedTuple):
+    """One nn.GRU layer: input weights [in, 3h] and bias, hidden weights [h, 3h] and bias."""
+
+    w_in: np.ndarray
+    b_in: np.ndarray
+    w_hidden: np.ndarray
+    b_hidden: np.ndarray
+
+    @classmethod
+    def of(cls, gru: nn.GRU) -> 'Gru':
+        return cls(_array(gru.weight_ih_l0).T.copy(), _array(gru.bias_ih_l0),
+                   _array(gru.weight_hh_l0).T.copy(), _array(gru.bias_hh_l0))
+
+    def project(self, inputs: np.ndarray) -> np.ndarray:
+        """Input gates of every frame at once: [..., in] -> [..., 3h]."""
+        return inputs @ self.w_in + self.b_in
+
+    def step(self, gates_in: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """nn.GRU's update (gates r, z, n) from projected inputs [B, 3h] and state [B, h]."""
+        h = state.shape[-1]
+        gates_hidden = state @ self.w_hidden + self.b_hidden
+        rz = _sigmoid(gates_in[:, :2 * h] + gates_hidden[:, :2 * h])
+        new = np.tanh(gates_in[:, 2 * h:] + rz[:, :h] * gates_hidden[:, 2 * h:])
+        return new + rz[:, h:] * (state - new)
+
+    def run(self, gates_in: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """Run over projected inputs [B, T, 3h] from ``state`` [B, h]; the final state."""
+        for k in range(gates_in.shape[1]):
+            state = self.step(gates_in[:, k], state)
+        return state
+
+    def zeros(self, batch: int) -> np.ndarray:
+        return np.zeros((batch, self.w_hidden.shape[0]), np.float32)
+
+
+class Linear(NamedTuple):
+    """A linear layer (or a 1x1 convolution) as weights [in, out] and bias."""
+
+    weight: np.ndarray
+    bias: np.ndarray
+
+    @classmethod
+    def of(cls, layer: nn.Module) -> 'Linear':
+        weight = _array(layer.weight)
+        return cls(weight.reshape(weight.shape[0], -1).T.copy(), _array(layer.bias))
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return x @ self.weight + self.bias
+
+
+class CausalConv(NamedTuple):
+    """A kernel-3 dilated causal Conv1d as one matrix over the three taps [3 * in, out]."""
+
+    weight: np.ndarray
+    bias: np.ndarray
+    dilation: int
+
+    @classmethod
+    def of(cls, conv: nn.Conv1d) -> 'CausalConv':
+        weight = _array(conv.weight)  # [out, in, 3]: taps t - 2d, t - d, t
+        return cls(weight.transpose(2, 1, 0).reshape(-1, weight.shape[0]).copy(),
+                   _array(conv.bias), conv.dilation[0])
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        """[B, t, in] -> [B, t, out]; frame k sees frames <= k (zeros before the first)."""
+        t, d = x.shape[1], self.dilation
+        padded = np.concatenate([np.zeros((x.shape[0], 2 * d, x.shape[2]), x.dtype), x], 1)
+        taps = np.concatenate([padded[:, :t], padded[:, d:d + t], padded[:, 2 * d:]], -1)
+        return taps @ self.weight + self.bias
+
+
+def _with_velocity(poses: np.ndarray, before: Optional[np.ndarray] = None) -> np.ndarray:
+    """network.with_velocity on numpy arrays."""
+    previous = poses[:, :1] if before is None else before
+    shifted = np.concatenate([previous, poses[:, :-1]], 1)
+    return np.concatenate([poses, VELOCITY_SCALE * (poses - shifted)], -1)
+
+
+class NumpyNet:
+    """The forecast of SymLabelNet.forecast, on numpy copies of its weights."""
+
+    def __init__(self, net: SymLabelNet):
+        labeler, forecaster, generator = net.labeler, net.forecaster, net.generator
+        self.num_labels = net.cfg.num_labels
+        self.use_labels = generator.use_labels
+        self.match = Linear.of(labeler.match)
+        self.tcn = [CausalConv.of(conv) for conv in labeler.layers]
+        self.tcn_head = Linear.of(labeler.head)
+        self.label_encoder_f = Gru.of(forecaster.encoder)
+        self.label_decoder = Gru.of(forecaster.decoder)
+        self.label_head = Linear.of(forecaster.head)
+        self.pose_encoder = Gru.of(generator.pose_encoder)
+        self.label_encoder_g = Gru.of(generator.label_encoder) if self.use_labels else None
+        self.cell = Gru.of(generator.cell)
+        self.pose_head = Linear.of(generator.head)
+
+    def label_poses(self, poses: np.ndarray) -> np.ndarray:
+        """f_L: poses [B, t, 51] -> observed label logits [B, t, L]."""
+        x = poses
+        for i, conv in enumerate(self.tcn):
+            residual = self.match(x) if i == 0 else x
+            x = np.maximum(conv(x), 0.0) + residual
+        return self.tcn_head(x)
+
+    def forecast_labels(self, moving: np.ndarray, past: np.ndarray, last: np.ndarray,
+                        steps: int) -> np.ndarray:
+        """f_F: future label logits [B, steps, L], each step fed the previous argmax."""
+        encoder, decoder = self.label_encoder_f, self.label_decoder
+        state = encoder.run(encoder.project(np.concatenate([moving, past], -1)),
+                            encoder.zeros(len(past)))
+        label_gates = decoder.project(np.eye(self.num_labels, dtype=np.float32))
+        logits = np.empty((len(past), steps, self.num_labels), np.float32)
+        for k in range(steps):
+            state = decoder.step(label_gates[last], state)
+            logits[:, k] = self.label_head(state)
+            last = logits[:, k].argmax(-1)
+        return logits
+
+    def initial_state(self, moving: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        """Return p = [v_L, v_P] from the poses (with velocity) and every frame's label."""
+        encoder = self.pose_encoder
+        state = encoder.run(encoder.project(moving), encoder.zeros(len(moving)))
+        if not self.use_labels:
+            return state
+        encoder = self.label_encoder_g
+        label_state = encoder.run(encoder.project(labels), encoder.zeros(len(labels)))
+        return np.concatenate([label_state, state], -1)
+
+    def generate(self, poses: np.ndarray, labels: np.ndarray, state: np.ndarray,
+                 future: int, warmup: int) -> np.ndarray:
+        """f_G: w warm-up steps on observed poses, then ``future`` free-running ones."""
+        t, cell, head = poses.shape[1], self.cell, self.pose_head
+        if not self.use_labels:
+            labels = labels[..., :0]
+        if warmup > 0:
+            before = poses[:, t - warmup - 2:t - warmup - 1] if t - warmup >= 2 else None
+            inputs = np.concatenate([_with_velocity(poses[:, t - warmup - 1:t - 1], before),
+                                     labels[:, t - warmup:t]], -1)
+            state = cell.run(cell.project(inputs), state)
+        # The input gates split into pose, displacement and label parts: the labels'
+        # share of every step is one product before the loop.
+        dim = poses.shape[-1]
+        w_pose, w_move = cell.w_in[:dim], VELOCITY_SCALE * cell.w_in[dim:2 * dim]
+        label_gates = labels[:, t:t + future] @ cell.w_in[2 * dim:] + cell.b_in
+        prev, before = poses[:, t - 1], poses[:, t - 2]
+        out = np.empty((len(poses), future, dim), np.float32)
+        for k in range(future):
+            gates = prev @ w_pose + (prev - before) @ w_move + label_gates[:, k]
+            state = cell.step(gates, state)
+            before, prev = prev, prev + head(state)
+            out[:, k] = prev
+        return out
+
+    def forecast(self, poses: np.ndarray, future: int, warmup: int,
+                 observed_labels: Optional[np.ndarray] = None):
+        """
+        Forecast end to end, as SymLabelNet.forecast does, on float32 arrays.
+
+        Returns (poses [B, future, 51], observed label logits [B, t, L], future label
+        logits [B, future, L]).
+        """
+        poses = np.ascontiguousarray(poses, np.float32)
+        eye = np.eye(self.num_labels, dtype=np.float32)
+        observed_logits = self.label_poses(poses)
+        if observed_labels is None:
+            observed_labels = observed_logits.argmax(-1)
+        moving = _with_velocity(poses)
+        past = eye[observed_labels]
+        future_logits = self.forecast_labels(moving, past, observed_labels[:, -1], future)
+        labels = np.concatenate([past, eye[future_logits.argmax(-1)]], 1)
+        state = self.initial_state(moving, labels)
+        return (self.generate(poses, labels, state, future, warmup), observed_logits,
+                future_logits)
