@@ -14,7 +14,7 @@ inference keep using the torch modules, whose forecast this one matches to float
 rounding (test_inference).
 """
 
-from typing import NamedTuple, Optional
+from typing import List, NamedTuple, Optional, Sequence
 
 import numpy as np
 from torch import nn
@@ -63,6 +63,40 @@ class Gru(NamedTuple):
 
     def zeros(self, batch: int) -> np.ndarray:
         return np.zeros((batch, self.w_hidden.shape[0]), np.float32)
+
+
+class Stack:
+    """
+    Independent GRUs stepped as one: block-diagonal hidden weights, gates grouped.
+
+    One step of the stack costs the elementwise calls of one GRU instead of one set per
+    member, which is most of a step's time at these sizes. The state is the members'
+    states side by side; their input gates go in through ``gates``.
+    """
+
+    def __init__(self, members: Sequence[Gru]):
+        sizes = [m.w_hidden.shape[0] for m in members]
+        total, starts = sum(sizes), np.cumsum([0] + sizes)
+        w_hidden = np.zeros((total, 3 * total), np.float32)
+        b_hidden = np.zeros(3 * total, np.float32)
+        order = []  # for each stacked gate column, its column in the members' gates side by side
+        for gate in range(3):
+            for j, (member, size) in enumerate(zip(members, sizes)):
+                own = slice(gate * size, (gate + 1) * size)
+                stacked = slice(gate * total + starts[j], gate * total + starts[j] + size)
+                w_hidden[starts[j]:starts[j + 1], stacked] = member.w_hidden[:, own]
+                b_hidden[stacked] = member.b_hidden[own]
+                order.extend(range(3 * starts[j] + own.start, 3 * starts[j] + own.stop))
+        self.cell = Gru(None, None, w_hidden, b_hidden)
+        self.order = np.array(order)
+        self.parts = [slice(starts[j], starts[j + 1]) for j in range(len(members))]
+
+    def gates(self, gates: Sequence[np.ndarray]) -> np.ndarray:
+        """Stack the members' input gates [..., 3 h_j] into the stack's layout."""
+        return np.concatenate(gates, -1)[..., self.order]
+
+    def split(self, state: np.ndarray) -> List[np.ndarray]:
+        return [state[:, part] for part in self.parts]
 
 
 class Linear(NamedTuple):
@@ -125,6 +159,15 @@ class NumpyNet:
         self.label_encoder_g = Gru.of(generator.label_encoder) if self.use_labels else None
         self.cell = Gru.of(generator.cell)
         self.pose_head = Linear.of(generator.head)
+        # Input gates of every label (one-hot inputs): a table lookup per step.
+        eye = np.eye(self.num_labels, dtype=np.float32)
+        self.decoder_gates = self.label_decoder.project(eye)
+        if self.use_labels:
+            self.encoders = Stack([self.label_encoder_f, self.label_encoder_g])
+            self.label_encoder_gates = self.label_encoder_g.project(eye)
+            self.label_stack = Stack([self.label_decoder, self.label_encoder_g])
+            self.stacked_label_gates = self.label_stack.gates(
+                [self.decoder_gates, self.label_encoder_gates])
 
     def label_poses(self, poses: np.ndarray) -> np.ndarray:
         """f_L: poses [B, t, 51] -> observed label logits [B, t, L]."""
@@ -134,29 +177,52 @@ class NumpyNet:
             x = np.maximum(conv(x), 0.0) + residual
         return self.tcn_head(x)
 
-    def forecast_labels(self, moving: np.ndarray, past: np.ndarray, last: np.ndarray,
-                        steps: int) -> np.ndarray:
-        """f_F: future label logits [B, steps, L], each step fed the previous argmax."""
-        encoder, decoder = self.label_encoder_f, self.label_decoder
-        state = encoder.run(encoder.project(np.concatenate([moving, past], -1)),
-                            encoder.zeros(len(past)))
-        label_gates = decoder.project(np.eye(self.num_labels, dtype=np.float32))
-        logits = np.empty((len(past), steps, self.num_labels), np.float32)
-        for k in range(steps):
-            state = decoder.step(label_gates[last], state)
-            logits[:, k] = self.label_head(state)
-            last = logits[:, k].argmax(-1)
-        return logits
+    def encode(self, moving: np.ndarray, past: np.ndarray):
+        """
+        Run f_F's encoder, e_P and e_L over the observed frames.
 
-    def initial_state(self, moving: np.ndarray, labels: np.ndarray) -> np.ndarray:
-        """Return p = [v_L, v_P] from the poses (with velocity) and every frame's label."""
+        e_L, the smallest, runs stacked with f_F's encoder; e_P alone (stacking it as
+        well costs more in zero blocks than it saves from four persons on). Returns
+        their final states (e_L's is None without labels).
+        """
         encoder = self.pose_encoder
-        state = encoder.run(encoder.project(moving), encoder.zeros(len(moving)))
+        pose_state = encoder.run(encoder.project(moving), encoder.zeros(len(moving)))
+        encoder = self.label_encoder_f
+        gates = encoder.project(np.concatenate([moving, past], -1))
         if not self.use_labels:
-            return state
-        encoder = self.label_encoder_g
-        label_state = encoder.run(encoder.project(labels), encoder.zeros(len(labels)))
-        return np.concatenate([label_state, state], -1)
+            return encoder.run(gates, encoder.zeros(len(past))), pose_state, None
+        stack = self.encoders
+        gates = stack.gates([gates, self.label_encoder_g.project(past)])
+        state, label_state = stack.split(stack.cell.run(gates, stack.cell.zeros(len(past))))
+        return state, pose_state, label_state
+
+    def forecast_labels(self, state: np.ndarray, label_state: Optional[np.ndarray],
+                        last: np.ndarray, steps: int):
+        """
+        Run d_F free from f_F's encoder state, each step fed the previous argmax.
+
+        e_L goes on over the forecast labels, one step behind d_F and stacked with it.
+        Returns the future label logits [B, steps, L] and e_L's final state.
+        """
+        decoder, encoder, head = self.label_decoder, self.label_encoder_g, self.label_head
+        logits = np.empty((len(state), steps, self.num_labels), np.float32)
+        if steps == 0:
+            return logits, label_state
+        state = decoder.step(self.decoder_gates[last], state)
+        logits[:, 0] = head(state)
+        if label_state is None:  # without labels, d_F alone
+            for k in range(1, steps):
+                state = decoder.step(self.decoder_gates[logits[:, k - 1].argmax(-1)], state)
+                logits[:, k] = head(state)
+            return logits, None
+        stack = self.label_stack
+        both = np.concatenate([state, label_state], -1)
+        for k in range(1, steps):
+            both = stack.cell.step(self.stacked_label_gates[logits[:, k - 1].argmax(-1)], both)
+            logits[:, k] = head(both[:, stack.parts[0]])
+        label_state = both[:, stack.parts[1]]
+        last = logits[:, -1].argmax(-1)
+        return logits, encoder.step(self.label_encoder_gates[last], label_state)
 
     def generate(self, poses: np.ndarray, labels: np.ndarray, state: np.ndarray,
                  future: int, warmup: int) -> np.ndarray:
@@ -198,8 +264,11 @@ class NumpyNet:
             observed_labels = observed_logits.argmax(-1)
         moving = _with_velocity(poses)
         past = eye[observed_labels]
-        future_logits = self.forecast_labels(moving, past, observed_labels[:, -1], future)
+        forecaster_state, pose_state, label_state = self.encode(moving, past)
+        future_logits, label_state = self.forecast_labels(
+            forecaster_state, label_state, observed_labels[:, -1], future)
         labels = np.concatenate([past, eye[future_logits.argmax(-1)]], 1)
-        state = self.initial_state(moving, labels)
+        state = pose_state if label_state is None else np.concatenate(
+            [label_state, pose_state], -1)  # p = [v_L, v_P]
         return (self.generate(poses, labels, state, future, warmup), observed_logits,
                 future_logits)
