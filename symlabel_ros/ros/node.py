@@ -129,7 +129,8 @@ class SymlabelNode(Node):
         self._declare('model_path', '', 'model file; empty: the bundled weights',
                       read_only=True)
         self._declare('device', 'cpu', 'inference device: cpu or cuda', read_only=True)
-        self._declare('threads', 1, 'CPU threads of inference (torch)', True, (1, 64))
+        self._declare('threads', 1, 'CPU threads of inference (numpy BLAS and torch)', True,
+                      (1, 64))
         self._declare('max_persons', 8, 'persons tracked at most', True, (1, 64))
         self._declare('track_timeout', 1.0, 's a person may go unseen before it is dropped',
                       True, (0.05, 60.0))
@@ -373,9 +374,16 @@ class SymlabelNode(Node):
         new = {k: self._counts[k] - self._reported[k] for k in COUNTERS
                if k not in ROUTINE and self._counts[k] > self._reported[k]}
         self._reported = Counter(self._counts)
+        problems = []
+        skipped = new.pop(SKIPPED, 0)
+        if skipped:  # overload, not bad input: say what it means
+            problems.append(f'behind the input: {skipped} due forecasts skipped (newest '
+                            f'input first), {values["forecasts_per_s"]} person forecasts/s, '
+                            f'inference {values["inference_latency_median_ms"]} ms')
         if new:
-            problems = ', '.join(f'{k} +{n}' for k, n in new.items())
-            return values, DiagnosticStatus.WARN, f'input problems: {problems}'
+            problems.append('input problems: ' + ', '.join(f'{k} +{n}' for k, n in new.items()))
+        if problems:
+            return values, DiagnosticStatus.WARN, '; '.join(problems)
         return values, DiagnosticStatus.OK, f'tracking {len(self._tracks)} persons'
 
 
