@@ -8,6 +8,7 @@
                   neck, head, l_shoulder, l_elbow, l_wrist, r_shoulder, r_elbow, r_wrist]
     model_path: ''                 # empty: the bundled weights
     device: cpu                    # cpu or cuda
+    engine: process                # CPU inference: process (numpy in a child process), numpy, torch
     threads: 1                     # CPU threads of inference
     horizon: 1.0                   # s forecast ahead (0.1 .. 4.0; changeable at run time)
     predict_every: 1               # forecast every n-th new 50 Hz frame (run time)

@@ -155,13 +155,34 @@ def _rss_mb(pid='self') -> Dict[str, float]:
     return out
 
 
-def _cpu_seconds(pid) -> Optional[float]:
-    """User + system CPU seconds of a process so far (/proc/<pid>/stat)."""
+def _children(pid) -> List[int]:
+    """Child processes of a process (the node's inference process)."""
     try:
-        fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+        return [int(c) for task in Path(f'/proc/{pid}/task').iterdir()
+                for c in (task / 'children').read_text().split()]
     except OSError:
-        return None
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+        return []
+
+
+def _tree_rss_mb(pid) -> Dict[str, float]:
+    """Memory of a process and of its children, summed (MB)."""
+    parts = [_rss_mb(p) for p in [pid] + _children(pid)]
+    return {key: round(sum(part.get(key, 0.0) for part in parts), 1)
+            for key in ('rss_mb', 'peak_rss_mb')}
+
+
+def _cpu_seconds(pid) -> Optional[float]:
+    """User + system CPU seconds so far of a process and its children (/proc/<pid>/stat)."""
+    total = 0.0
+    for process in [pid] + _children(pid):
+        try:
+            fields = Path(f'/proc/{process}/stat').read_text().rsplit(')', 1)[1].split()
+        except OSError:
+            if process == pid:
+                return None
+            continue
+        total += (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    return total
 
 
 def machine() -> Dict:
@@ -454,7 +475,7 @@ def node_run(motion: np.ndarray, persons: int, seconds: float, domain_id: int,
                 measure_from_ns = stamp_ns
         wall = time.perf_counter() - wall_start
         cpu_end = _cpu_seconds(process.pid)
-        memory = _rss_mb(process.pid)
+        memory = _tree_rss_mb(process.pid)
         diag_end = len(diagnostics)
         settle = time.monotonic() + 2.5  # late forecasts and the next diagnostics
         while time.monotonic() < settle:
@@ -650,7 +671,8 @@ def markdown(results: Dict) -> str:
                 "Latency: from the input's publication (its stamp, the wall clock) to the "
                 'publication of its forecast on ~/forecast/points (DDS source timestamp); '
                 'receipt: to its arrival here. Skipped: inputs the node left unforecast '
-                'because newer input overtook them (its skipped_forecasts counter).', '',
+                'because newer input overtook them (its skipped_forecasts counter). Node CPU '
+                'and memory include its inference process (engine process).', '',
                 '| OMP threads | persons | s | inputs | forecasts/s | forecast share | skipped | '
                 'latency median / p99 ms | receipt median / p99 ms | node CPU % | '
                 'node RSS / peak MB | diagnostics |',

@@ -11,15 +11,19 @@ encoders computed for all frames at once.
 
 ``NumpyNet(net)`` copies the weights of a ``network.SymLabelNet``; training and GPU
 inference keep using the torch modules, whose forecast this one matches to float32
-rounding (test_inference).
+rounding (test_benchmark). A NumpyNet holds numpy arrays only: this module imports
+torch only to copy weights, so that a process that unpickles one stays light
+(``inference_process``).
 """
 
-from typing import List, NamedTuple, Optional, Sequence
+from typing import List, NamedTuple, Optional, Sequence, TYPE_CHECKING
 
 import numpy as np
-from torch import nn
 
-from symlabel_ros.network import SymLabelNet, VELOCITY_SCALE
+if TYPE_CHECKING:
+    from torch import nn
+
+    from symlabel_ros.network import SymLabelNet
 
 
 def _array(tensor) -> np.ndarray:
@@ -39,7 +43,7 @@ class Gru(NamedTuple):
     b_hidden: np.ndarray
 
     @classmethod
-    def of(cls, gru: nn.GRU) -> 'Gru':
+    def of(cls, gru: 'nn.GRU') -> 'Gru':
         return cls(_array(gru.weight_ih_l0).T.copy(), _array(gru.bias_ih_l0),
                    _array(gru.weight_hh_l0).T.copy(), _array(gru.bias_hh_l0))
 
@@ -106,7 +110,7 @@ class Linear(NamedTuple):
     bias: np.ndarray
 
     @classmethod
-    def of(cls, layer: nn.Module) -> 'Linear':
+    def of(cls, layer: 'nn.Module') -> 'Linear':
         weight = _array(layer.weight)
         return cls(weight.reshape(weight.shape[0], -1).T.copy(), _array(layer.bias))
 
@@ -122,7 +126,7 @@ class CausalConv(NamedTuple):
     dilation: int
 
     @classmethod
-    def of(cls, conv: nn.Conv1d) -> 'CausalConv':
+    def of(cls, conv: 'nn.Conv1d') -> 'CausalConv':
         weight = _array(conv.weight)  # [out, in, 3]: taps t - 2d, t - d, t
         return cls(weight.transpose(2, 1, 0).reshape(-1, weight.shape[0]).copy(),
                    _array(conv.bias), conv.dilation[0])
@@ -135,17 +139,20 @@ class CausalConv(NamedTuple):
         return taps @ self.weight + self.bias
 
 
-def _with_velocity(poses: np.ndarray, before: Optional[np.ndarray] = None) -> np.ndarray:
-    """network.with_velocity on numpy arrays."""
+def _with_velocity(poses: np.ndarray, scale: float,
+                   before: Optional[np.ndarray] = None) -> np.ndarray:
+    """network.with_velocity on numpy arrays (``scale``: network.VELOCITY_SCALE)."""
     previous = poses[:, :1] if before is None else before
     shifted = np.concatenate([previous, poses[:, :-1]], 1)
-    return np.concatenate([poses, VELOCITY_SCALE * (poses - shifted)], -1)
+    return np.concatenate([poses, scale * (poses - shifted)], -1)
 
 
 class NumpyNet:
     """The forecast of SymLabelNet.forecast, on numpy copies of its weights."""
 
-    def __init__(self, net: SymLabelNet):
+    def __init__(self, net: 'SymLabelNet'):
+        from symlabel_ros.network import VELOCITY_SCALE  # imports torch: only to copy
+        self.velocity_scale = VELOCITY_SCALE
         labeler, forecaster, generator = net.labeler, net.forecaster, net.generator
         self.num_labels = net.cfg.num_labels
         self.use_labels = generator.use_labels
@@ -232,13 +239,14 @@ class NumpyNet:
             labels = labels[..., :0]
         if warmup > 0:
             before = poses[:, t - warmup - 2:t - warmup - 1] if t - warmup >= 2 else None
-            inputs = np.concatenate([_with_velocity(poses[:, t - warmup - 1:t - 1], before),
-                                     labels[:, t - warmup:t]], -1)
+            moving = _with_velocity(poses[:, t - warmup - 1:t - 1], self.velocity_scale,
+                                    before)
+            inputs = np.concatenate([moving, labels[:, t - warmup:t]], -1)
             state = cell.run(cell.project(inputs), state)
         # The input gates split into pose, displacement and label parts: the labels'
         # share of every step is one product before the loop.
         dim = poses.shape[-1]
-        w_pose, w_move = cell.w_in[:dim], VELOCITY_SCALE * cell.w_in[dim:2 * dim]
+        w_pose, w_move = cell.w_in[:dim], self.velocity_scale * cell.w_in[dim:2 * dim]
         label_gates = labels[:, t:t + future] @ cell.w_in[2 * dim:] + cell.b_in
         prev, before = poses[:, t - 1], poses[:, t - 2]
         out = np.empty((len(poses), future, dim), np.float32)
@@ -262,7 +270,7 @@ class NumpyNet:
         observed_logits = self.label_poses(poses)
         if observed_labels is None:
             observed_labels = observed_logits.argmax(-1)
-        moving = _with_velocity(poses)
+        moving = _with_velocity(poses, self.velocity_scale)
         past = eye[observed_labels]
         forecaster_state, pose_state, label_state = self.encode(moving, past)
         future_logits, label_state = self.forecast_labels(

@@ -11,6 +11,7 @@ network end to end, and moves the forecast back into the caller's frame.
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
+import weakref
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -18,6 +19,7 @@ import torch
 
 from symlabel_ros import labels as label_schemes
 from symlabel_ros.inference import NumpyNet
+from symlabel_ros.inference_process import InferenceProcess
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import DT, RATE_HZ
@@ -25,7 +27,9 @@ from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 
 
 MODEL_FORMAT = 'symlabel_ros.model/1'
-ENGINES = ('numpy', 'torch')  # CPU inference: numpy copy of the weights, or the torch modules
+# CPU inference: a numpy copy of the weights (in this process, or in a child process of
+# its own beside a busy Python thread such as a ROS executor), or the torch modules.
+ENGINES = ('numpy', 'process', 'torch')
 BUNDLED_MODEL = Path(__file__).resolve().parent / 'models' / 'default.pt'
 MODEL_FRAME = ('heading-aligned: origin at the ground projection of the last observed '
                'pelvis, +x the facing direction, z up')
@@ -106,14 +110,18 @@ class Predictor:
     """Forecasts future joints and labels for a batch of persons."""
 
     def __init__(self, net: SymLabelNet, meta: dict, device: str = 'cpu',
-                 engine: str = 'numpy'):
+                 engine: str = 'numpy', threads: int = 1):
         if engine not in ENGINES:
             raise ValueError(f'engine must be one of {ENGINES}, got {engine!r}')
         self.net = net.to(device).eval()
         self.device = device
         # On the CPU the numpy copy forecasts (several times faster than torch's ops).
-        self.engine = 'numpy' if engine == 'numpy' and device == 'cpu' else 'torch'
-        self._numpy_net = NumpyNet(self.net) if self.engine == 'numpy' else None
+        self.engine = engine if device == 'cpu' else 'torch'
+        self._numpy_net = NumpyNet(self.net) if self.engine != 'torch' else None
+        self._process = None
+        if self.engine == 'process':
+            self._process = InferenceProcess(self._numpy_net, threads)
+            weakref.finalize(self, self._process.close)
         self.meta = meta
         self.history_frames = int(meta['history_frames'])
         self.default_warmup = int(meta['default_warmup'])
@@ -128,7 +136,9 @@ class Predictor:
         Load a model file; None or '' loads the bundled weights.
 
         ``engine`` 'numpy' (the default) forecasts on the CPU with numpy copies of the
-        weights, 'torch' with the torch modules (always so on a GPU).
+        weights, 'process' does the same in a child process (for callers with busy
+        Python threads of their own, such as the node), 'torch' with the torch modules
+        (always so on a GPU).
 
         ``threads`` sets the CPU threads of torch and of numpy's BLAS (process-wide);
         one, the default for BLAS, is fastest: the matrices of a forecast are small, and
@@ -147,7 +157,12 @@ class Predictor:
                                  f'{error}') from None
         if device != 'cpu' and not torch.cuda.is_available():
             raise ModelFileError(f'device {device!r} requested but CUDA is not available')
-        return cls(net, data, device, engine)
+        return cls(net, data, device, engine, threads or 1)
+
+    def close(self):
+        """Stop the child process of the 'process' engine (also done at garbage collection)."""
+        if self._process is not None:
+            self._process.close()
 
     @property
     def training_info(self) -> dict:
@@ -193,6 +208,8 @@ class Predictor:
 
     def _run(self, poses: np.ndarray, future: int, warmup: int):
         """Run the network: numpy poses, observed and future label logits."""
+        if self.engine == 'process':
+            return self._process.forecast(poses, future, warmup)
         if self.engine == 'numpy':
             return self._numpy_net.forecast(poses, future, warmup)
         outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup)

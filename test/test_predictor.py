@@ -94,11 +94,13 @@ def test_bad_model_files(tmp_path):
         Predictor.load(other)
 
 
-def test_engines_forecast_the_same(predictor, walking):
-    torch_engine = Predictor(predictor.net, predictor.meta, engine='torch')
-    assert predictor.engine == 'numpy' and torch_engine.engine == 'torch'
+@pytest.mark.parametrize('engine', ['process', 'torch'])
+def test_engines_forecast_the_same(predictor, walking, engine):
+    other = Predictor(predictor.net, predictor.meta, engine=engine)
+    assert predictor.engine == 'numpy' and other.engine == engine
     history = walking[None, :60]
-    a, b = predictor.forecast(history, 50), torch_engine.forecast(history, 50)
+    a, b = predictor.forecast(history, 50), other.forecast(history, 50)
+    other.close()
     assert np.abs(a.poses - b.poses).max() < 1e-5
     np.testing.assert_array_equal(a.labels, b.labels)
     with pytest.raises(ValueError, match='engine'):

@@ -34,7 +34,7 @@ from std_msgs.msg import Header, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from symlabel_ros.predictor import ModelFileError, Predictor
+from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
 from symlabel_ros.ros.marker_cdr import MalformedMessage
@@ -129,6 +129,9 @@ class SymlabelNode(Node):
         self._declare('model_path', '', 'model file; empty: the bundled weights',
                       read_only=True)
         self._declare('device', 'cpu', 'inference device: cpu or cuda', read_only=True)
+        self._declare('engine', 'process', 'CPU inference: ' + ', '.join(ENGINES)
+                      + " (process: numpy in a child process, free of the executor's GIL)",
+                      read_only=True)
         self._declare('threads', 1, 'CPU threads of inference (numpy BLAS and torch)', True,
                       (1, 64))
         self._declare('max_persons', 8, 'persons tracked at most', True, (1, 64))
@@ -162,8 +165,11 @@ class SymlabelNode(Node):
         device = self._param('device')
         if device not in DEVICES:
             raise StartupError(f'device must be one of {DEVICES}, got {device!r}')
+        engine = self._param('engine')
+        if engine not in ENGINES:
+            raise StartupError(f'engine must be one of {ENGINES}, got {engine!r}')
         return Predictor.load(self._param('model_path') or None, device,
-                              self._param('threads'))
+                              self._param('threads'), engine)
 
     def _decoder(self):
         input_format = self._param('input_format')
@@ -301,6 +307,7 @@ class SymlabelNode(Node):
         self._stopping = True
         self._wake.set()
         self._inference.join(5.0)
+        self._predictor.close()
         return super().destroy_node()
 
     def _forecast(self):

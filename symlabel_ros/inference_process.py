@@ -1,0 +1,101 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A NumpyNet forecasting in a child process of its own.
+
+A forecast is hundreds of small numpy calls, each taking and releasing the GIL. Beside
+a ROS executor that decodes 50 Hz input in Python, both threads of one process wait on
+each other for the GIL: in the node, inference of 4 persons took 11 ms instead of 8 and
+input decoding slowed too. In a child process the forecast runs on the other core at
+full speed. Requests and replies are pickles over the child's stdin and stdout; the
+child imports numpy and ``symlabel_ros.inference`` only (no torch, no rclpy).
+"""
+
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import threading
+
+import numpy as np
+
+from symlabel_ros.inference import NumpyNet
+
+_THREAD_ENV = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
+
+
+class InferenceProcessError(RuntimeError):
+    """The child process failed or died; the next forecast starts a new one."""
+
+
+class InferenceProcess:
+    """``forecast`` as NumpyNet.forecast, computed in a child process."""
+
+    def __init__(self, net: NumpyNet, threads: int = 1):
+        self._net, self._threads = net, int(threads)
+        self._lock = threading.Lock()
+        self._child = None
+
+    def forecast(self, poses: np.ndarray, future: int, warmup: int):
+        with self._lock:
+            child = self._child or self._start()
+            try:
+                pickle.dump(('forecast', poses, future, warmup), child.stdin, protocol=5)
+                child.stdin.flush()
+                status, value = pickle.load(child.stdout)
+            except (OSError, EOFError, pickle.UnpicklingError) as error:
+                self._stop()
+                raise InferenceProcessError(f'inference process died: {error!r}') from None
+        if status != 'ok':
+            raise InferenceProcessError(f'inference process failed: {value}')
+        return value
+
+    def close(self):
+        with self._lock:
+            self._stop()
+
+    def _start(self) -> subprocess.Popen:
+        env = dict(os.environ, **{name: str(self._threads) for name in _THREAD_ENV})
+        child = subprocess.Popen([sys.executable, '-m', __name__], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, env=env)
+        pickle.dump(self._net, child.stdin, protocol=5)
+        child.stdin.flush()
+        self._child = child
+        return child
+
+    def _stop(self):
+        child, self._child = self._child, None
+        if child is None:
+            return
+        try:
+            pickle.dump(('stop',), child.stdin, protocol=5)
+            child.stdin.close()
+            child.wait(5.0)
+        except (OSError, subprocess.TimeoutExpired):
+            child.kill()
+            child.wait()
+        child.stdout.close()
+
+
+def serve(requests, replies):
+    """Child side: read the NumpyNet, then answer forecast requests until 'stop'."""
+    net = pickle.load(requests)
+    while True:
+        try:
+            request = pickle.load(requests)
+        except EOFError:  # the parent went away
+            return
+        if request[0] == 'stop':
+            return
+        try:
+            reply = ('ok', net.forecast(*request[1:]))
+        except Exception as error:  # report it to the parent, keep serving
+            reply = ('error', repr(error))
+        pickle.dump(reply, replies, protocol=5)
+        replies.flush()
+
+
+if __name__ == '__main__':
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops it (Ctrl-C reaches both)
+    serve(sys.stdin.buffer, sys.stdout.buffer)
