@@ -312,6 +312,7 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
     cases = {
         'model file not found': {'model_path': str(tmp_path / 'missing.pt')},
         'cannot read model file': {'model_path': str(broken)},
+        'engine must be one of': {'engine': 'onnx'},
     }
     processes = {reason: subprocess.Popen(node_command(parameters), env=ros_env(43),
                                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
