@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 import pytest
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from std_msgs.msg import String
@@ -281,3 +281,21 @@ def test_existing_output_is_kept_without_force(walking_bag, tmp_path, capsys):
     code, err = run(capsys, 'make', data.DEMO_CLIP, '--output', out, '--format', 'pose_array')
     assert code == 2 and 'exists' in err
     assert sorted(p.name for p in out.iterdir()) == ['report.md']
+
+
+def test_a_malformed_message_in_a_bag_is_counted_not_fatal(tmp_path):
+    stream = replay.ClipStream.from_clip(data.load_cmu_clip(data.DEMO_CLIP), 'k4a_markers',
+                                         1, 30.0)
+    path = tmp_path / 'with_a_bad_message'
+    with bag.BagWriter(path) as writer:
+        for index, t in enumerate(stream.times):
+            ns = bag.START_NS + int(round(t * 1e9))
+            msg = stream.message(index, ns, 'world')
+            writer.write('/skeletons', ns, msg)
+            if index == 40:  # the same message again, cut short
+                writer.writer.write(writer.connections['/skeletons'], ns + 1,
+                                    serialize_message(msg)[:300])
+    summary = bag.analyze(path, tmp_path / 'out', stride=10)
+    assert summary['input_problems'] == {messages.MALFORMED_MESSAGE: 1}
+    assert summary['input_messages'] == len(stream.times) + 1
+    assert summary['forecasts'] > 0

@@ -38,6 +38,7 @@ from symlabel_ros.mocap import DataFileError
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
                                      persons_refusal, read_messages,
                                      skeleton_connection, type_name)
@@ -100,12 +101,17 @@ def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
 
 def decode(reader, connection, fmt: str) -> Iterator[messages.Observation]:
     """Observations of the skeleton topic, decoded as the node decodes them."""
-    convert = messages.from_k4a_markers
     if fmt == 'pose_array':
         convert = partial(messages.from_pose_array,
                           layout=messages.PoseArrayLayout(JOINT_NAMES))
-    for _, msg in read_messages(reader, connection):
-        yield convert(msg)
+        for _, msg in read_messages(reader, connection):
+            yield convert(msg)
+        return
+    for _, serialised in read_messages(reader, connection, raw=True):
+        try:
+            yield messages.from_k4a_cdr(serialised)
+        except MalformedMessage:  # counted, as the node counts it
+            yield messages.Observation(rejected={messages.MALFORMED_MESSAGE: 1})
 
 
 @dataclass

@@ -28,6 +28,7 @@ K4A = SOURCES['k4abt']
 K4A_ID_STRIDE = 100  # marker id = body_id * 100 + joint index (Azure Kinect ROS driver)
 BAD_MARKER_ID = 'bad_marker_id'
 WRONG_JOINT_COUNT = 'wrong_joint_count'
+MALFORMED_MESSAGE = 'malformed_message'
 _MARKER_ADD = 0
 
 CLOUD_DTYPE = np.dtype({

@@ -51,7 +51,7 @@ INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability
 DEVICES = ('cpu', 'cuda')
 LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
-MALFORMED = 'malformed_message'
+MALFORMED = messages.MALFORMED_MESSAGE
 COUNTERS = tuple(r.value for r in Reason) + (messages.BAD_MARKER_ID,
                                              messages.WRONG_JOINT_COUNT, MALFORMED, SKIPPED)
 # Counters that are routine (occluded joints, persons leaving), not a sign of trouble.

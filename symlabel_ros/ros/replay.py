@@ -201,13 +201,19 @@ def message_class(msgtype: str):
     return next(cls for cls, name in MSG_TYPES.items() if name == msgtype)
 
 
-def read_messages(reader: Reader, connection) -> Iterator[Tuple[int, object]]:
-    """(record time ns, rclpy message) of one connection; BagError if the data is bad."""
+def read_messages(reader: Reader, connection,
+                  raw: bool = False) -> Iterator[Tuple[int, object]]:
+    """
+    (record time ns, rclpy message) of one connection; BagError if the data is bad.
+
+    With ``raw`` the messages stay serialised (bytes), as the node's k4a input reads them.
+    """
     cls = message_class(connection.msgtype)
     count = 0
     try:
-        for _, record_ns, raw in reader.messages([connection]):
-            yield record_ns, deserialize_message(raw, cls)
+        for _, record_ns, serialised in reader.messages([connection]):
+            yield record_ns, (bytes(serialised) if raw
+                              else deserialize_message(serialised, cls))
             count += 1
     except (ReaderError, RuntimeError, OSError, ValueError) as error:
         raise BagError(f'{reader.path}: corrupt data after {count} messages of '
