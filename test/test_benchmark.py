@@ -54,7 +54,8 @@ def predictors():
 @pytest.mark.parametrize('engine', ['numpy', 'torch'])
 @pytest.mark.parametrize('name, horizon, warmup', [
     ('bundled', 50, 24), ('bundled', 200, 24), ('bundled', 25, 0), ('bundled', 10, 1),
-    ('paper_random', 50, 24), ('small_no_labels', 50, 24), ('small_no_labels', 10, 1)])
+    ('bundled', 1, 24), ('paper_random', 50, 24), ('small_no_labels', 50, 24),
+    ('small_no_labels', 10, 1), ('small_no_labels', 1, 0)])
 def test_optimised_forecast_is_the_reference_function(windows, predictors, name, horizon,
                                                       warmup, engine):
     if name not in predictors:
