@@ -53,6 +53,10 @@ class TrainConfig:
     any_heading_share: float = 0.0
     # Action weights: 0 samples windows uniformly, 1 gives every action the same share.
     action_balance: float = 0.5
+    # Share of windows whose f_G is fed the network's own labels (f_L's argmax on the
+    # observed frames, f_F's free-running forecast after them) instead of the ground
+    # truth: what f_G sees at inference. 0 is the paper's training (DESIGN.md).
+    predicted_label_share: float = 0.0
     seed: int = 0
     threads: int = 2
     tcn_channels: int = 64
@@ -125,11 +129,25 @@ class WindowSampler:
         return torch.from_numpy(local.astype(np.float32)), torch.from_numpy(ids).long()
 
 
+def generator_labels(net: SymLabelNet, poses, ids, cfg: TrainConfig) -> torch.Tensor:
+    """Labels fed to f_G: ground truth, or for a share of windows the network's own."""
+    if cfg.predicted_label_share <= 0.0:
+        return ids
+    t = cfg.history
+    with torch.no_grad():
+        observed = net.labeler(poses[:, :t]).argmax(-1)
+        future = net.forecaster.forecast(poses[:, :t], net.onehot(observed), cfg.future)
+        predicted = torch.cat([observed, future.argmax(-1)], 1)
+    chosen = torch.rand(len(ids), 1) < cfg.predicted_label_share
+    return torch.where(chosen, predicted, ids)
+
+
 def training_loss(net: SymLabelNet, poses, ids, cfg: TrainConfig):
-    """Sum of the three losses, with ground-truth one-hot labels fed in."""
+    """Sum of the three losses; f_F and f_G are fed one-hot labels (generator_labels)."""
     t, w = cfg.history, cfg.warmup
     onehot = net.onehot(ids)
-    generated = net.generator(poses[:, :t], onehot, cfg.future, w)
+    generated = net.generator(poses[:, :t], net.onehot(generator_labels(net, poses, ids, cfg)),
+                              cfg.future, w)
     parts = {
         'pose': pose_loss(generated, poses[:, t - w:]),
         'f_L': label_loss(net.labeler(poses[:, :t]), ids[:, :t]),

@@ -65,3 +65,23 @@ def test_train_resume_and_model_file(cmu_root, tmp_path, capsys):
     cfg.adam_epochs = 2
     training.train(cfg, resume=True)
     assert 'resumed from' in capsys.readouterr().out
+
+
+def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
+    torch.manual_seed(0)
+    sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
+    scheme = labels.LabelScheme.create('kinematic')
+    cfg = training.TrainConfig(**TINY)
+    poses, ids = training.WindowSampler(sequences, scheme, cfg,
+                                        np.random.default_rng(0)).batch()
+    net = SymLabelNet(cfg.net_config(scheme.num_labels)).eval()
+    assert training.generator_labels(net, poses, ids, cfg) is ids  # the paper's training
+    cfg.predicted_label_share = 1.0
+    own = training.generator_labels(net, poses, ids, cfg)
+    _, observed, future = net.forecast(poses[:, :cfg.history], cfg.future, cfg.warmup)
+    np.testing.assert_array_equal(own[:, :cfg.history], observed.argmax(-1))
+    np.testing.assert_array_equal(own[:, cfg.history:], future.argmax(-1))
+    cfg.predicted_label_share = 0.5
+    mixed = training.generator_labels(net, poses, ids, cfg)
+    rows = [(mixed[i] == ids[i]).all() or (mixed[i] == own[i]).all() for i in range(len(ids))]
+    assert all(rows)
