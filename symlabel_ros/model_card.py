@@ -37,6 +37,13 @@ def _split_summary(root) -> str:
     return '\n'.join(rows)
 
 
+def _label_feeding(share: float) -> str:
+    if share <= 0.0:
+        return 'ground-truth one-hot labels fed to f_F and f_G.'
+    return (f'ground-truth one-hot labels fed to f_F; f_G fed the network\'s own labels '
+            f'in {share:.0%} of windows, the ground truth in the others.')
+
+
 def _schedule(info: dict, predictor: Predictor) -> str:
     cfg = info['config']
     net = predictor.meta['net_config']
@@ -52,7 +59,7 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'- Adam lr {cfg["adam_lr"]} for {cfg["adam_epochs"]} epochs, then SGD lr '
         f'{cfg["sgd_lr"]} (momentum 0.9) for {cfg["sgd_epochs"]} epochs; '
         f'{cfg["steps_per_epoch"]} steps of batch {cfg["batch_size"]} per epoch; '
-        f'ground-truth one-hot labels fed to f_F and f_G.',
+        + _label_feeding(cfg.get('predicted_label_share', 0.0)),
         f'- Augmentation: speeds {cfg["speeds"]}, mirroring {cfg["mirror"]}, yaw jitter '
         f'+-{cfg["yaw_jitter_deg"]} deg, share of windows from a random heading '
         f'{cfg.get("any_heading_share", 0.0)}, action balance '
