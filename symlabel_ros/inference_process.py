@@ -39,8 +39,8 @@ class InferenceProcess:
 
     def forecast(self, poses: np.ndarray, future: int, warmup: int):
         with self._lock:
-            child = self._child or self._start()
             try:
+                child = self._child or self._start()
                 pickle.dump(('forecast', poses, future, warmup), child.stdin, protocol=5)
                 child.stdin.flush()
                 status, value = pickle.load(child.stdout)
