@@ -59,9 +59,9 @@ class InferenceProcess:
         env = dict(os.environ, **{name: str(self._threads) for name in _THREAD_ENV})
         child = subprocess.Popen([sys.executable, '-m', __name__], stdin=subprocess.PIPE,
                                  stdout=subprocess.PIPE, env=env)
+        self._child = child  # before writing to it: a failed write stops it
         pickle.dump(self._net, child.stdin, protocol=5)
         child.stdin.flush()
-        self._child = child
         return child
 
     def _stop(self):
