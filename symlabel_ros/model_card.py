@@ -40,8 +40,8 @@ def _split_summary(root) -> str:
 def _label_feeding(share: float) -> str:
     if share <= 0.0:
         return 'ground-truth one-hot labels fed to f_F and f_G.'
-    return (f'ground-truth one-hot labels fed to f_F; f_G fed the network\'s own labels '
-            f'in {share:.0%} of windows, the ground truth in the others.')
+    return ('ground-truth one-hot labels fed to f_F; f_G fed the labels of the network '
+            f'itself in {share:.0%} of windows, the ground truth in the others.')
 
 
 def _schedule(info: dict, predictor: Predictor) -> str:
