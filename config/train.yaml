@@ -19,9 +19,13 @@ mirror: true
 yaw_jitter_deg: 10.0
 any_heading_share: 0.5   # windows seen from a random heading (any walking direction)
 action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
-predicted_label_share: 0.0  # f_G fed its own forecast labels in this share of windows (paper: 0)
+# f_G is fed the network's own labels (f_L, then f_F free-running) in this share of the
+# windows, the ground truth in the others; the paper feeds the ground truth only (0.0).
+# 0.5 closes the gap between training and inference: 314 -> 264 mm world MPJPE at 1 s.
+predicted_label_share: 0.5
 seed: 0
-threads: 1           # two runs (with and without labels) share the 2 cores
+threads: 1           # two runs (with and without labels) share the 2 cores (the bundled
+                     # weights were trained alone with threads: 2)
 tcn_channels: 64
 forecaster_hidden: 128
 label_encoder_hidden: 32

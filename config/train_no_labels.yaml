@@ -19,7 +19,7 @@ mirror: true
 yaw_jitter_deg: 10.0
 any_heading_share: 0.5   # windows seen from a random heading (any walking direction)
 action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
-predicted_label_share: 0.0  # f_G fed its own forecast labels in this share of windows (paper: 0)
+predicted_label_share: 0.0  # f_G sees no labels here: the share would change nothing
 seed: 0
 threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64

@@ -41,7 +41,8 @@ def _label_feeding(share: float) -> str:
     if share <= 0.0:
         return 'ground-truth one-hot labels fed to f_F and f_G.'
     return ('ground-truth one-hot labels fed to f_F; f_G fed the labels of the network '
-            f'itself in {share:.0%} of windows, the ground truth in the others.')
+            f'itself in {share:.0%} of windows, the ground truth in the others (the paper '
+            'feeds the ground truth only; its own labels are what f_G gets at inference).')
 
 
 def _schedule(info: dict, predictor: Predictor) -> str:
@@ -69,7 +70,7 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'- Best validation epoch {info["best_epoch"]} of {len(info["history"])}: '
         + ', '.join(f'{k} {v:.3f}' for k, v in info['validation'].items()) + '.',
         f'- Training wall time {info["wall_time_s"] / 60:.0f} min on 2 shared CPU cores '
-        f'({cfg["threads"]} torch thread).',
+        f'({cfg["threads"]} torch thread{"s" if cfg["threads"] > 1 else ""}).',
     ])
 
 
