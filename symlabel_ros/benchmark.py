@@ -744,9 +744,10 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--domain-id', type=int,
                         default=int(os.environ.get('ROS_DOMAIN_ID', '87') or 87),
                         help='DDS domain of the node run')
-    parser.add_argument('--node-threads', default='1,default',
+    parser.add_argument('--node-threads', default='default',
                         help='OMP_NUM_THREADS of the node process, one run each: a number '
-                             'or default (unset)')
+                             'or default (unset); the inference process sets its own BLAS '
+                             'threads from the node parameter threads')
     parser.add_argument('--eval-stride', type=int, default=None,
                         help='accuracy section: window stride (default: 10)')
     parser.add_argument('--eval-json', default=None,

@@ -167,8 +167,14 @@ class NumpyNet:
         self.cell = Gru.of(generator.cell)
         self.pose_head = Linear.of(generator.head)
         # Input gates of every label (one-hot inputs): a table lookup per step.
-        eye = np.eye(self.num_labels, dtype=np.float32)
+        self.eye = eye = np.eye(self.num_labels, dtype=np.float32)
         self.decoder_gates = self.label_decoder.project(eye)
+        # f_G's input weights split into pose, scaled displacement and label parts, so
+        # that the free-running loop needs no concatenation.
+        dim = self.pose_head.weight.shape[1]
+        self.cell_pose = self.cell.w_in[:dim]
+        self.cell_move = self.velocity_scale * self.cell.w_in[dim:2 * dim]
+        self.cell_label = self.cell.w_in[2 * dim:]
         if self.use_labels:
             self.encoders = Stack([self.label_encoder_f, self.label_encoder_g])
             self.label_encoder_gates = self.label_encoder_g.project(eye)
@@ -243,22 +249,18 @@ class NumpyNet:
                                     before)
             inputs = np.concatenate([moving, labels[:, t - warmup:t]], -1)
             state = cell.run(cell.project(inputs), state)
-        # The input gates split into pose, displacement and label parts: the labels'
-        # share of every step is one product before the loop.
-        dim = poses.shape[-1]
-        w_pose, w_move = cell.w_in[:dim], self.velocity_scale * cell.w_in[dim:2 * dim]
-        label_gates = labels[:, t:t + future] @ cell.w_in[2 * dim:] + cell.b_in
+        # The labels' share of every step's input gates is one product before the loop.
+        label_gates = labels[:, t:t + future] @ self.cell_label + cell.b_in
         prev, before = poses[:, t - 1], poses[:, t - 2]
-        out = np.empty((len(poses), future, dim), np.float32)
+        out = np.empty((len(poses), future, poses.shape[-1]), np.float32)
         for k in range(future):
-            gates = prev @ w_pose + (prev - before) @ w_move + label_gates[:, k]
+            gates = prev @ self.cell_pose + (prev - before) @ self.cell_move + label_gates[:, k]
             state = cell.step(gates, state)
             before, prev = prev, prev + head(state)
             out[:, k] = prev
         return out
 
-    def forecast(self, poses: np.ndarray, future: int, warmup: int,
-                 observed_labels: Optional[np.ndarray] = None):
+    def forecast(self, poses: np.ndarray, future: int, warmup: int):
         """
         Forecast end to end, as SymLabelNet.forecast does, on float32 arrays.
 
@@ -266,10 +268,9 @@ class NumpyNet:
         logits [B, future, L]).
         """
         poses = np.ascontiguousarray(poses, np.float32)
-        eye = np.eye(self.num_labels, dtype=np.float32)
+        eye = self.eye
         observed_logits = self.label_poses(poses)
-        if observed_labels is None:
-            observed_labels = observed_logits.argmax(-1)
+        observed_labels = observed_logits.argmax(-1)
         moving = _with_velocity(poses, self.velocity_scale)
         past = eye[observed_labels]
         forecaster_state, pose_state, label_state = self.encode(moving, past)

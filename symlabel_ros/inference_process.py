@@ -22,8 +22,6 @@ import numpy as np
 
 from symlabel_ros.inference import NumpyNet
 
-_THREAD_ENV = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
-
 
 class InferenceProcessError(RuntimeError):
     """The child process failed or died; the next forecast starts a new one."""
@@ -56,7 +54,7 @@ class InferenceProcess:
             self._stop()
 
     def _start(self) -> subprocess.Popen:
-        env = dict(os.environ, **{name: str(self._threads) for name in _THREAD_ENV})
+        env = dict(os.environ, OPENBLAS_NUM_THREADS=str(self._threads))  # numpy's BLAS
         child = subprocess.Popen([sys.executable, '-m', __name__], stdin=subprocess.PIPE,
                                  stdout=subprocess.PIPE, env=env)
         self._child = child  # before writing to it: a failed write stops it

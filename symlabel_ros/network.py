@@ -17,7 +17,6 @@ trained weights (``symlabel_ros.inference``).
 """
 
 from dataclasses import asdict, dataclass
-from typing import Optional
 
 import torch
 from torch import nn
@@ -230,8 +229,7 @@ class SymLabelNet(nn.Module):
         return F.one_hot(labels, self.cfg.num_labels).float()
 
     @torch.inference_mode()
-    def forecast(self, poses: torch.Tensor, future: int, warmup: int,
-                 observed_labels: Optional[torch.Tensor] = None):
+    def forecast(self, poses: torch.Tensor, future: int, warmup: int):
         """
         Forecast end to end: argmax labels from f_L and f_F feed f_G.
 
@@ -240,8 +238,7 @@ class SymLabelNet(nn.Module):
         CPU inference runs the same arithmetic in numpy (``inference.NumpyNet``).
         """
         observed_logits = self.labeler(poses)
-        if observed_labels is None:
-            observed_labels = observed_logits.argmax(-1)
+        observed_labels = observed_logits.argmax(-1)
         past = self.onehot(observed_labels)
         future_logits = self.forecaster.forecast(poses, past, future)
         labels = torch.cat([past, self.onehot(future_logits.argmax(-1))], 1)

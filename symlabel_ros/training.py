@@ -146,7 +146,8 @@ def training_loss(net: SymLabelNet, poses, ids, cfg: TrainConfig):
     """Sum of the three losses; f_F and f_G are fed one-hot labels (generator_labels)."""
     t, w = cfg.history, cfg.warmup
     onehot = net.onehot(ids)
-    generated = net.generator(poses[:, :t], net.onehot(generator_labels(net, poses, ids, cfg)),
+    fed = generator_labels(net, poses, ids, cfg)
+    generated = net.generator(poses[:, :t], onehot if fed is ids else net.onehot(fed),
                               cfg.future, w)
     parts = {
         'pose': pose_loss(generated, poses[:, t - w:]),

@@ -43,7 +43,7 @@ class _Reader:
         order = _ENCAPSULATION[bytes(data[:2])]
         self.u32 = struct.Struct(order + 'I')
         self.stamp = struct.Struct(order + 'iI')
-        self.marker = struct.Struct(order + 'iiI')  # id, type, action
+        self.marker = struct.Struct(order + 'iii')  # id, type, action
         self.point = struct.Struct(order + '3d')
 
     def align(self, size: int):

@@ -51,9 +51,8 @@ INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability
 DEVICES = ('cpu', 'cuda')
 LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
-MALFORMED = messages.MALFORMED_MESSAGE
-COUNTERS = tuple(r.value for r in Reason) + (messages.BAD_MARKER_ID,
-                                             messages.WRONG_JOINT_COUNT, MALFORMED, SKIPPED)
+COUNTERS = tuple(r.value for r in Reason) + (
+    messages.BAD_MARKER_ID, messages.WRONG_JOINT_COUNT, messages.MALFORMED_MESSAGE, SKIPPED)
 # Counters that are routine (occluded joints, persons leaving), not a sign of trouble.
 ROUTINE = (Reason.NAN_FILLED.value, Reason.EXPIRED.value)
 WARNINGS = {
@@ -66,7 +65,7 @@ WARNINGS = {
     Reason.MAX_PERSONS: 'ignored a person beyond max_persons',
     messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
     messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
-    MALFORMED: 'dropped a message that is no well-formed MarkerArray',
+    messages.MALFORMED_MESSAGE: 'dropped a message that is no well-formed MarkerArray',
 }
 
 
@@ -238,7 +237,7 @@ class SymlabelNode(Node):
         try:
             observation = self._decode(msg)
         except MalformedMessage:
-            observation = messages.Observation(rejected={MALFORMED: 1})
+            observation = messages.Observation(rejected={messages.MALFORMED_MESSAGE: 1})
         with self._lock:
             vanished = self._ingest(observation)
         self._wake.set()
