@@ -25,7 +25,9 @@ STAMP := $(VENV)/.installed
 # The package is installed editable, so Python sources are used in place. Editable installs
 # leave out data_files, so install_data copies them (setup.py's list: package.xml, ament
 # resource marker, launch, config, models) into .venv/share; a change to them re-runs this.
+# The editable install also compiles symlabel_ros/gru_loops.c in place; an edit re-runs it.
 INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symlabel_ros \
+	symlabel_ros/gru_loops.c \
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt)
 
@@ -82,4 +84,4 @@ clean:
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean
-	rm -rf $(VENV)
+	rm -rf $(VENV) symlabel_ros/_gru_loops*.so

@@ -4,7 +4,7 @@
 
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 
 package_name = 'symlabel_ros'
 
@@ -20,8 +20,14 @@ setup(
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/models', glob(package_name + '/models/*.pt')),
     ],
+    # The compiled GRU loops: a plain C library loaded with ctypes (symlabel_ros/gru_loops.py;
+    # -fno-trapping-math lets the gate loop vectorise, results unchanged);
+    # without a C compiler the package still works, on numpy loops.
+    ext_modules=[Extension(package_name + '._gru_loops', [package_name + '/gru_loops.c'],
+                           extra_compile_args=['-O3', '-fno-trapping-math'],
+                           optional=True)],
     install_requires=['numpy', 'setuptools', 'threadpoolctl'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='The symlabel_ros Authors',
     maintainer_email='maintainers@symlabel-ros.invalid',
     description='Human motion forecasting with symbolic labels for ROS 2.',

@@ -7,9 +7,10 @@ Three sections, each optional (``--sections``):
 
 - ``predictor``: milliseconds per ``Predictor.forecast`` call (median, p99) for 1, 4
   and 8 persons at horizons 1 s and 4 s after warm-up, for the bundled model and a
-  paper-sized network (random weights), on the shipped numpy engine ('after'), the
-  torch engine ('torch') and ``reference_forecast``, the eager path the optimisation
-  started from ('before');
+  paper-sized network (random weights), on the shipped numpy engine with its compiled
+  GRU loops ('after'), the same engine with the loops in numpy ('numpy'), the torch
+  engine ('torch') and ``reference_forecast``, the eager path the optimisation started
+  from ('before');
   model load time, parameters, peak memory.
 - ``node``: the real node as a process fed real CMU walking motion as k4a markers at
   50 Hz: latency from an input's publication (its stamp is the wall clock at
@@ -123,6 +124,11 @@ def reference_predictor(predictor: Predictor) -> Predictor:
     reference = torch_predictor(predictor)
     reference.net = ReferenceNet(predictor.net)
     return reference
+
+
+def numpy_loops_predictor(predictor: Predictor) -> Predictor:
+    """Return a Predictor of the same model on the numpy engine, its loops in numpy."""
+    return Predictor(predictor.net, predictor.meta, predictor.device, compiled_loops=False)
 
 
 def torch_predictor(predictor: Predictor) -> Predictor:
@@ -278,6 +284,7 @@ def benchmark_models(names: Sequence[str], model_path=None) -> Dict[str, Dict]:
     for entry in models.values():
         net = entry['predictor'].net
         entry['config'] = net.cfg.to_dict()
+        entry['compiled_loops'] = entry['predictor'].compiled_loops
         entry['parameters'] = int(sum(p.numel() for p in net.parameters()))
         entry['parameter_mb'] = round(sum(p.numel() * p.element_size()
                                           for p in net.parameters()) / 2 ** 20, 2)
@@ -324,8 +331,8 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
     for model_name, entry in models.items():
         predictor = entry['predictor']
         t = predictor.history_frames
-        paths = {'after': predictor, 'torch': torch_predictor(predictor),
-                 'before': reference_predictor(predictor)}
+        paths = {'after': predictor, 'numpy': numpy_loops_predictor(predictor),
+                 'torch': torch_predictor(predictor), 'before': reference_predictor(predictor)}
         for n_threads in (threads if model_name == 'default' else threads[:1]):
             set_threads(n_threads)
             for count in persons:
@@ -333,7 +340,8 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
                 for horizon in horizons_s:
                     frames = int(round(horizon * RATE_HZ))
                     times = time_forecasts(paths, history, frames,
-                                           {'after': repeats, 'torch': reference_repeats,
+                                           {'after': repeats, 'numpy': repeats,
+                                            'torch': reference_repeats,
                                             'before': reference_repeats},
                                            max_seconds=max_seconds)
                     for path_name, values in times.items():
@@ -603,7 +611,9 @@ def markdown(results: Dict) -> str:
     if section:
         rows = section['rows']
         out += ['## Predictor: milliseconds per forecast, median / p99', '',
-                "'after': the shipped path, the numpy engine (`inference.NumpyNet`); "
+                "'after': the shipped path, the numpy engine (`inference.NumpyNet`) with "
+                "its GRU loops compiled (`gru_loops.c`); 'numpy': the same engine with "
+                'the loops in numpy (the shipped path before the compiled loops); '
                 "'torch': `SymLabelNet.forecast` (torch.gru_cell loops, the engine of "
                 "GPUs and of training's validation); 'before': "
                 '`benchmark.reference_forecast`, the eager path it all started from (same '
@@ -620,7 +630,7 @@ def markdown(results: Dict) -> str:
         out += ['| model | threads | path | ' + ' | '.join(heads) + ' |',
                 '|---|---:|---|' + '---:|' * len(heads)]
         for model, n_threads in keys:
-            for path in ('before', 'torch', 'after'):
+            for path in ('before', 'torch', 'numpy', 'after'):
                 cells = [_cell(_find(rows, model=model, threads=n_threads, path=path,
                                      persons=p, horizon_s=h)) for h in horizons for p in persons]
                 out.append(f'| {model} | {n_threads} | {path} | ' + ' | '.join(cells) + ' |')
@@ -648,14 +658,15 @@ def markdown(results: Dict) -> str:
                                f'target {target:g} ms: {verdict}')
         if targets:
             out += ['Targets (default model):', ''] + targets + ['']
-        out += ['| model | weights | parameters | MB | load ms | config |',
-                '|---|---|---:|---:|---:|---|']
+        out += ['| model | weights | parameters | MB | load ms | config | compiled loops |',
+                '|---|---|---:|---:|---:|---|---|']
         for name, entry in section['models'].items():
             cfg = entry['config']
             sizes = (f'TCN {cfg["tcn_channels"]}, f_F {cfg["forecaster_hidden"]}, e_L '
                      f'{cfg["label_encoder_hidden"]}, e_P {cfg["pose_encoder_hidden"]}')
             out.append(f'| {name} | {Path(entry["weights"]).name} | {entry["parameters"]:,} '
-                       f'| {entry["parameter_mb"]} | {entry["load_ms"]} | {sizes} |')
+                       f'| {entry["parameter_mb"]} | {entry["load_ms"]} | {sizes} | '
+                       f'{"yes" if entry.get("compiled_loops") else "no"} |')
         out.append('')
         same = ', '.join(f'{k}: max |after - before| {v["max_abs_pose_difference_m"]:.2e} m, '
                          f'labels {"equal" if v["labels_equal"] else "DIFFER"}'

@@ -9,6 +9,9 @@ torch's matrix-vector products are slower than numpy's on this class of CPU. Her
 step is a handful of numpy calls on float32 arrays, with the input projections of the
 encoders computed for all frames at once.
 
+The sequential loops run compiled (gru_loops.c) where setup.py built it, and in numpy
+otherwise; both do the same float32 math.
+
 ``NumpyNet(net)`` copies the weights of a ``network.SymLabelNet``; training and GPU
 inference keep using the torch modules, whose forecast this one matches to float32
 rounding (test_benchmark). A NumpyNet holds numpy arrays only: this module imports
@@ -19,6 +22,8 @@ torch only to copy weights, so that a process that unpickles one stays light
 from typing import List, NamedTuple, Optional, Sequence, TYPE_CHECKING
 
 import numpy as np
+
+from symlabel_ros import gru_loops
 
 if TYPE_CHECKING:
     from torch import nn
@@ -32,6 +37,9 @@ def _array(tensor) -> np.ndarray:
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 0.5 * np.tanh(0.5 * x) + 0.5  # one ufunc call fewer than 1 / (1 + exp(-x))
+
+
+COMPILED_LOOPS = gru_loops.load()
 
 
 class Gru(NamedTuple):
@@ -97,7 +105,7 @@ class Stack:
 
     def gates(self, gates: Sequence[np.ndarray]) -> np.ndarray:
         """Stack the members' input gates [..., 3 h_j] into the stack's layout."""
-        return np.concatenate(gates, -1)[..., self.order]
+        return np.ascontiguousarray(np.concatenate(gates, -1)[..., self.order])
 
     def split(self, state: np.ndarray) -> List[np.ndarray]:
         return [state[:, part] for part in self.parts]
@@ -150,10 +158,16 @@ def _with_velocity(poses: np.ndarray, scale: float,
 class NumpyNet:
     """The forecast of SymLabelNet.forecast, on numpy copies of its weights."""
 
-    def __init__(self, net: 'SymLabelNet'):
+    def __init__(self, net: 'SymLabelNet', compiled: bool = True):
         from symlabel_ros.network import VELOCITY_SCALE  # imports torch: only to copy
         self.velocity_scale = VELOCITY_SCALE
         labeler, forecaster, generator = net.labeler, net.forecaster, net.generator
+        # The compiled loops where they were built; compiled=False keeps numpy's.
+        # (sizes as stepped: f_F's encoder and decoder stacked with e_L, when it exists)
+        beside = net.cfg.label_encoder_hidden if generator.use_labels else 0
+        self.compiled = compiled and gru_loops.supports(COMPILED_LOOPS, [
+            forecaster.encoder.hidden_size + beside, generator.pose_encoder.hidden_size,
+            generator.cell.hidden_size])
         self.num_labels = net.cfg.num_labels
         self.use_labels = generator.use_labels
         self.match = Linear.of(labeler.match)
@@ -182,6 +196,11 @@ class NumpyNet:
             self.stacked_label_gates = self.label_stack.gates(
                 [self.decoder_gates, self.label_encoder_gates])
 
+    def _run(self, gru: Gru, gates_in: np.ndarray, state: np.ndarray) -> np.ndarray:
+        if self.compiled:
+            return COMPILED_LOOPS.run(gates_in, gru.w_hidden, gru.b_hidden, state)
+        return gru.run(gates_in, state)
+
     def label_poses(self, poses: np.ndarray) -> np.ndarray:
         """f_L: poses [B, t, 51] -> observed label logits [B, t, L]."""
         x = poses
@@ -199,14 +218,15 @@ class NumpyNet:
         their final states (e_L's is None without labels).
         """
         encoder = self.pose_encoder
-        pose_state = encoder.run(encoder.project(moving), encoder.zeros(len(moving)))
+        pose_state = self._run(encoder, encoder.project(moving), encoder.zeros(len(moving)))
         encoder = self.label_encoder_f
         gates = encoder.project(np.concatenate([moving, past], -1))
         if not self.use_labels:
-            return encoder.run(gates, encoder.zeros(len(past))), pose_state, None
+            return self._run(encoder, gates, encoder.zeros(len(past))), pose_state, None
         stack = self.encoders
         gates = stack.gates([gates, self.label_encoder_g.project(past)])
-        state, label_state = stack.split(stack.cell.run(gates, stack.cell.zeros(len(past))))
+        state = self._run(stack.cell, gates, stack.cell.zeros(len(past)))
+        state, label_state = stack.split(state)
         return state, pose_state, label_state
 
     def forecast_labels(self, state: np.ndarray, label_state: Optional[np.ndarray],
@@ -224,18 +244,27 @@ class NumpyNet:
         state = decoder.step(self.decoder_gates[last], state)
         logits[:, 0] = head(state)
         if label_state is None:  # without labels, d_F alone
-            for k in range(1, steps):
-                state = decoder.step(self.decoder_gates[logits[:, k - 1].argmax(-1)], state)
-                logits[:, k] = head(state)
+            self._decode(decoder, self.decoder_gates, state, logits)
             return logits, None
         stack = self.label_stack
-        both = np.concatenate([state, label_state], -1)
-        for k in range(1, steps):
-            both = stack.cell.step(self.stacked_label_gates[logits[:, k - 1].argmax(-1)], both)
-            logits[:, k] = head(both[:, stack.parts[0]])
+        both = self._decode(stack.cell, self.stacked_label_gates,
+                            np.concatenate([state, label_state], -1), logits)
         label_state = both[:, stack.parts[1]]
         last = logits[:, -1].argmax(-1)
         return logits, encoder.step(self.label_encoder_gates[last], label_state)
+
+    def _decode(self, gru: Gru, table: np.ndarray, state: np.ndarray,
+                logits: np.ndarray) -> np.ndarray:
+        """Fill logits[:, 1:], each step fed the previous argmax; d_F's head on the first part."""
+        head = self.label_head
+        if self.compiled:
+            return COMPILED_LOOPS.decode_labels(table, gru.w_hidden, gru.b_hidden, head.weight,
+                                                head.bias, state, logits)
+        width = head.weight.shape[0]
+        for k in range(1, logits.shape[1]):
+            state = gru.step(table[logits[:, k - 1].argmax(-1)], state)
+            logits[:, k] = head(state[:, :width])
+        return state
 
     def generate(self, poses: np.ndarray, labels: np.ndarray, state: np.ndarray,
                  future: int, warmup: int) -> np.ndarray:
@@ -248,10 +277,14 @@ class NumpyNet:
             moving = _with_velocity(poses[:, t - warmup - 1:t - 1], self.velocity_scale,
                                     before)
             inputs = np.concatenate([moving, labels[:, t - warmup:t]], -1)
-            state = cell.run(cell.project(inputs), state)
+            state = self._run(cell, cell.project(inputs), state)
         # The labels' share of every step's input gates is one product before the loop.
         label_gates = labels[:, t:t + future] @ self.cell_label + cell.b_in
         prev, before = poses[:, t - 1], poses[:, t - 2]
+        if self.compiled:
+            return COMPILED_LOOPS.generate(cell.w_hidden, cell.b_hidden, self.cell_pose,
+                                           self.cell_move, label_gates, head.weight, head.bias,
+                                           prev, before, state)
         out = np.empty((len(poses), future, poses.shape[-1]), np.float32)
         for k in range(future):
             gates = prev @ self.cell_pose + (prev - before) @ self.cell_move + label_gates[:, k]

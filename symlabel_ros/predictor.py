@@ -110,14 +110,18 @@ class Predictor:
     """Forecasts future joints and labels for a batch of persons."""
 
     def __init__(self, net: SymLabelNet, meta: dict, device: str = 'cpu',
-                 engine: str = 'numpy', threads: int = 1):
+                 engine: str = 'numpy', threads: int = 1, compiled_loops: bool = True):
         if engine not in ENGINES:
             raise ValueError(f'engine must be one of {ENGINES}, got {engine!r}')
         self.net = net.to(device).eval()
         self.device = device
         # On the CPU the numpy copy forecasts (several times faster than torch's ops).
         self.engine = engine if device == 'cpu' else 'torch'
-        self._numpy_net = NumpyNet(self.net) if self.engine != 'torch' else None
+        # compiled_loops=False keeps the numpy engine's GRU loops in numpy (the reference
+        # of the compiled ones); they are compiled wherever gru_loops.c was built.
+        self._numpy_net = (NumpyNet(self.net, compiled_loops) if self.engine != 'torch'
+                           else None)
+        self.compiled_loops = bool(self._numpy_net and self._numpy_net.compiled)
         self._process = None
         if self.engine == 'process':
             self._process = InferenceProcess(self._numpy_net, threads)

@@ -4,8 +4,9 @@
 The benchmark runs and writes its reports; the optimised forecast is the same function.
 
 The benchmark runs on tiny settings (no timing is asserted: the machine is shared). Both
-inference engines (numpy, the default on the CPU, and torch) must compute what the eager
-reference path computes, on real CMU windows, to well under a millimetre.
+inference engines (numpy, the default on the CPU, with its GRU loops compiled or in numpy,
+and torch) must compute what the eager reference path computes, on real CMU windows, to
+well under a millimetre.
 """
 
 import json
@@ -51,7 +52,7 @@ def predictors():
     return out
 
 
-@pytest.mark.parametrize('engine', ['numpy', 'torch'])
+@pytest.mark.parametrize('engine', ['numpy', 'numpy_loops', 'torch'])
 @pytest.mark.parametrize('name, horizon, warmup', [
     ('bundled', 50, 24), ('bundled', 200, 24), ('bundled', 25, 0), ('bundled', 10, 1),
     ('bundled', 1, 24), ('paper_random', 50, 24), ('small_no_labels', 50, 24),
@@ -63,7 +64,11 @@ def test_optimised_forecast_is_the_reference_function(windows, predictors, name,
     predictor = predictors[name]
     if engine == 'torch':
         predictor = benchmark.torch_predictor(predictor)
-    assert predictor.engine == engine
+    if engine == 'numpy_loops':
+        predictor = benchmark.numpy_loops_predictor(predictor)
+    assert predictor.engine == engine.split('_')[0]
+    # compiled loops up to hidden size 256 (gru_loops.MAX_HIDDEN): not the paper's sizes
+    assert predictor.compiled_loops == (engine == 'numpy' and name != 'paper_random')
     reference = benchmark.reference_predictor(predictor)
     chosen = windows if horizon <= 50 else windows[::4]
     # Batches as the evaluation makes them, and single persons as the node often has.
@@ -90,9 +95,10 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
     results = json.loads(out_json.read_text())
     rows = results['predictor']['rows']
     assert {(r['model'], r['path'], r['persons']) for r in rows} == {
-        (m, p, n) for m in ('default', 'paper') for p in ('before', 'torch', 'after')
+        (m, p, n) for m in ('default', 'paper')
+        for p in ('before', 'torch', 'numpy', 'after')
         for n in (1, 2)}
-    assert all(r['n'] == (3 if r['path'] == 'after' else 2) for r in rows)
+    assert all(r['n'] == (3 if r['path'] in ('after', 'numpy') else 2) for r in rows)
     for entry in results['predictor']['same_function'].values():
         assert entry['max_abs_pose_difference_m'] < TOLERANCE_M and entry['labels_equal']
     accuracy = results['accuracy']['report']

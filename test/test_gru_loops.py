@@ -1,0 +1,119 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The compiled GRU loops compute what inference.py's numpy loops compute.
+
+Each loop is run on random weights against a step-by-step numpy reference, for 1 to 9
+persons (the kernel works in blocks of 4 persons and 32 columns, so these sizes reach
+every remainder) and widths that are not multiples of the blocks. The whole forecast of
+both loop kinds is compared in test_benchmark.
+"""
+
+import numpy as np
+import pytest
+import torch
+
+from symlabel_ros import gru_loops
+from symlabel_ros.inference import COMPILED_LOOPS, Gru, NumpyNet
+from symlabel_ros.network import NetConfig, SymLabelNet
+
+TOLERANCE = 2e-6
+BATCHES = [1, 2, 3, 4, 5, 8, 9]
+
+
+def test_setup_built_the_library():
+    # Without it the node still runs, several times slower: CI must notice.
+    assert gru_loops.library_path() is not None and COMPILED_LOOPS is not None
+
+
+def _random(rng, *shape):
+    return (rng.normal(size=shape) * 0.4).astype(np.float32)
+
+
+def _gru(rng, inputs, h):
+    return Gru(_random(rng, inputs, 3 * h), _random(rng, 3 * h), _random(rng, h, 3 * h),
+               _random(rng, 3 * h))
+
+
+@pytest.mark.parametrize('batch', BATCHES)
+def test_run_is_the_numpy_loop(batch):
+    rng = np.random.default_rng(batch)
+    gru = _gru(rng, 7, 40)
+    gates, state = _random(rng, batch, 11, 120), _random(rng, batch, 40)
+    out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
+    np.testing.assert_allclose(out, gru.run(gates, state), atol=TOLERANCE)
+    assert np.abs(out - state).max() > 0.01  # it did step
+
+
+@pytest.mark.parametrize('batch', BATCHES)
+def test_decode_labels_feeds_back_the_argmax(batch):
+    rng = np.random.default_rng(batch)
+    h, labels, head_in, steps = 48, 13, 40, 9
+    gru = _gru(rng, labels, h)
+    table, head_w, head_b = _random(rng, labels, 3 * h), _random(rng, head_in, labels), \
+        _random(rng, labels)
+    state = _random(rng, batch, h)
+    logits = np.zeros((batch, steps, labels), np.float32)
+    logits[:, 0] = _random(rng, batch, labels)
+    expected, reference = logits.copy(), state
+    for k in range(1, steps):
+        reference = gru.step(table[expected[:, k - 1].argmax(-1)], reference)
+        expected[:, k] = reference[:, :head_in] @ head_w + head_b
+    out = COMPILED_LOOPS.decode_labels(table, gru.w_hidden, gru.b_hidden, head_w, head_b,
+                                       state, logits)
+    np.testing.assert_allclose(out, reference, atol=TOLERANCE)
+    np.testing.assert_allclose(logits, expected, atol=TOLERANCE)
+    assert len(np.unique(logits.argmax(-1))) > 1  # the feedback changed labels
+
+
+@pytest.mark.parametrize('batch', BATCHES)
+def test_generate_feeds_back_the_pose_and_its_displacement(batch):
+    rng = np.random.default_rng(batch)
+    h, dim, steps = 56, 51, 12
+    gru = _gru(rng, 1, h)
+    w_pose, w_move = _random(rng, dim, 3 * h), _random(rng, dim, 3 * h)
+    head_w, head_b = _random(rng, h, dim) * 0.1, _random(rng, dim) * 0.1
+    label_gates = _random(rng, batch, steps, 3 * h)
+    prev, before, state = _random(rng, batch, dim), _random(rng, batch, dim), \
+        _random(rng, batch, h)
+    out = COMPILED_LOOPS.generate(gru.w_hidden, gru.b_hidden, w_pose, w_move, label_gates,
+                                  head_w, head_b, prev, before, state)
+    expected = []
+    for k in range(steps):
+        gates = prev @ w_pose + (prev - before) @ w_move + label_gates[:, k]
+        state = gru.step(gates, state)
+        before, prev = prev, prev + state @ head_w + head_b
+        expected.append(prev)
+    np.testing.assert_allclose(out, np.stack(expected, 1), atol=10 * TOLERANCE)
+
+
+def test_gates_saturate_without_overflow():
+    gru = Gru(None, None, np.zeros((8, 24), np.float32), np.zeros(24, np.float32))
+    gates = np.full((1, 1, 24), 1e4, np.float32)
+    gates[..., ::2] = -1e4
+    state = np.ones((1, 8), np.float32)
+    out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
+    assert np.isfinite(out).all()
+    np.testing.assert_allclose(out, gru.run(gates, state), atol=TOLERANCE)
+
+
+def test_arrays_of_another_layout_are_refused():
+    gru = Gru(None, None, np.zeros((8, 24), np.float32), np.zeros(24, np.float32))
+    with pytest.raises(ValueError, match='C-contiguous float32'):
+        COMPILED_LOOPS.run(np.zeros((1, 2, 24), np.float32), gru.w_hidden.T.copy().T,
+                           gru.b_hidden, np.zeros((1, 8), np.float32))
+    with pytest.raises(ValueError, match='C-contiguous float32'):
+        COMPILED_LOOPS.run(np.zeros((1, 2, 24), np.float32), gru.w_hidden.astype(float),
+                           gru.b_hidden, np.zeros((1, 8), np.float32))
+
+
+def test_hidden_sizes_the_kernel_does_not_take_run_in_numpy():
+    torch.manual_seed(0)
+    net = SymLabelNet(NetConfig(num_labels=5, tcn_channels=8, forecaster_hidden=12,
+                                label_encoder_hidden=8, pose_encoder_hidden=16)).eval()
+    fallback = NumpyNet(net)  # f_F's 12 is not a multiple of 8
+    assert not fallback.compiled
+    poses = np.random.default_rng(0).normal(size=(2, 30, 51)).astype(np.float32) * 0.1
+    with torch.no_grad():
+        expected = net.forecast(torch.from_numpy(poses), 10, 4)[0].numpy()
+    np.testing.assert_allclose(fallback.forecast(poses, 10, 4)[0], expected, atol=1e-5)
