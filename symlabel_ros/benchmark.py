@@ -13,9 +13,9 @@ Three sections, each optional (``--sections``):
   from ('before');
   model load time, parameters, peak memory.
 - ``node``: the real node as a process fed real CMU walking motion as k4a markers at
-  50 Hz: latency from an input's publication (its stamp is the wall clock at
-  publication) to the publication of the forecast of that input (the forecast's DDS
-  source timestamp), forecasts per second, skipped inputs from /diagnostics, CPU use
+  50 Hz: latency from an input's time (its stamp: its tick on a steady 50 Hz wall
+  clock, at or just before its publication) to the publication of the forecast of that
+  input (the forecast's DDS source timestamp), forecasts per second, skipped inputs from /diagnostics, CPU use
   and memory of the node process.
 - ``accuracy``: the evaluation protocol of ``symlabel_eval`` (MPJPE at 80-1000 ms,
   world and local) through the optimised Predictor and through the reference path,
@@ -460,7 +460,10 @@ def node_run(motion: np.ndarray, persons: int, seconds: float, domain_id: int,
         msg = messages.k4a_markers(header, {b + 1: motion[b, 0] for b in range(persons)})
         points = [m.pose.position for m in msg.markers]
         k4a = motion[:persons, :total][:, :, messages.K4A_FROM_CANONICAL]  # [P, F, 32, 3]
-        start = time.perf_counter()
+        # Inputs are stamped with their tick on a steady 50 Hz clock, as a camera driver
+        # stamps its frames; each is published at or just after its tick, and latency
+        # counts from the tick (so it includes any lateness of this publisher).
+        start, start_ns = time.perf_counter(), time.time_ns()
         cpu_start = wall_start = measure_from_ns = None
         for i in range(total):
             if i == warm:
@@ -474,11 +477,10 @@ def node_run(motion: np.ndarray, persons: int, seconds: float, domain_id: int,
                 executor.spin_once(timeout_sec=left)
             for point, (x, y, z) in zip(points, k4a[:, i].reshape(-1, 3).tolist()):
                 point.x, point.y, point.z = x, y, z
-            now_ns = time.time_ns()
-            header.stamp.sec, header.stamp.nanosec = divmod(now_ns, 1000000000)
+            stamp_ns = start_ns + i * 1000000000 // int(RATE_HZ)
+            header.stamp.sec, header.stamp.nanosec = divmod(stamp_ns, 1000000000)
             publisher.publish(msg)
-            stamp_ns = header.stamp.sec * 1000000000 + header.stamp.nanosec
-            sent[stamp_ns] = now_ns
+            sent[stamp_ns] = stamp_ns
             if i == warm:
                 measure_from_ns = stamp_ns
         wall = time.perf_counter() - wall_start
@@ -679,7 +681,8 @@ def markdown(results: Dict) -> str:
     node = results.get('node')
     if node:
         out += ['## Node end to end (k4a markers at 50 Hz, real CMU walking)', '',
-                "Latency: from the input's publication (its stamp, the wall clock) to the "
+                "Latency: from the input's stamp (its tick on a steady 50 Hz wall clock; it "
+                'is published at or just after it) to the '
                 'publication of its forecast on ~/forecast/points (DDS source timestamp); '
                 'receipt: to its arrival here. Skipped: inputs the node left unforecast '
                 'because newer input overtook them (its skipped_forecasts counter). Node CPU '
