@@ -15,8 +15,8 @@ Three sections, each optional (``--sections``):
 - ``node``: the real node as a process fed real CMU walking motion as k4a markers at
   50 Hz: latency from an input's time (its stamp: its tick on a steady 50 Hz wall
   clock, at or just before its publication) to the publication of the forecast of that
-  input (the forecast's DDS source timestamp), forecasts per second, skipped inputs from /diagnostics, CPU use
-  and memory of the node process.
+  input (the forecast's DDS source timestamp), forecasts per second, skipped inputs
+  from /diagnostics, CPU use and memory of the node process.
 - ``accuracy``: the evaluation protocol of ``symlabel_eval`` (MPJPE at 80-1000 ms,
   world and local) through the optimised Predictor and through the reference path,
   so that a speed-up never hides a loss.
