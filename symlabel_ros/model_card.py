@@ -67,11 +67,19 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'{cfg.get("action_balance", 0.5)}; seed {cfg["seed"]}.',
         f'- Label scheme: {cfg["label_scheme"]} ({len(predictor.label_names)} labels: '
         f'{", ".join(predictor.label_names)}).',
-        f'- Best validation epoch {info["best_epoch"]} of {len(info["history"])}: '
-        + ', '.join(f'{k} {v:.3f}' for k, v in info['validation'].items()) + '.',
+        _selection(info),
         f'- Training wall time {info["wall_time_s"] / 60:.0f} min on 2 shared CPU cores '
         f'({cfg["threads"]} torch thread{"s" if cfg["threads"] > 1 else ""}).',
     ])
+
+
+def _selection(info: dict) -> str:
+    figures = ', '.join(f'{k} {v:.3f}' for k, v in info['validation'].items())
+    if info['config'].get('train_on_validation'):
+        return (f'- Trained on the train and validation files, {len(info["history"])} '
+                f'epochs; the last epoch is kept (validation, then part of training: '
+                f'{figures}).')
+    return f'- Best validation epoch {info["best_epoch"]} of {len(info["history"])}: {figures}.'
 
 
 def _targets(report: dict) -> str:
@@ -146,7 +154,9 @@ def model_card(model_path, eval_json, data_root, long_json=None) -> str:
         'model file and `results/eval.json`; do not edit by hand.',
         '## Data\nCMU motion capture (../shared/data/cmu_mocap), canonical 17 joints, '
         'metres, REP 103 axes, resampled to 50 Hz; validation files held out of train by '
-        f'file.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
+        'file' + (' (this model was trained on them too: see Training)'
+                  if info['config'].get('train_on_validation') else '')
+        + f'.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
         '## Training\n' + _schedule(info, predictor),
         '## Labels\nKinematic labels from the skeleton alone (rules and thresholds in '
         '`symlabel_ros/labels.py`). Share of each label per action folder:\n\n'

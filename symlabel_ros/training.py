@@ -57,6 +57,9 @@ class TrainConfig:
     # observed frames, f_F's free-running forecast after them) instead of the ground
     # truth: what f_G sees at inference. 0 is the paper's training (DESIGN.md).
     predicted_label_share: float = 0.0
+    # Train on the validation files too, once the schedule was chosen with them held out:
+    # the last epoch's model is kept, since validation then measures fit, not generalisation.
+    train_on_validation: bool = False
     seed: int = 0
     threads: int = 2
     tcn_channels: int = 64
@@ -203,6 +206,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
     started = time.time()
     train_seqs = dataset.load_cmu(cfg.data, 'train')
     val_seqs = dataset.load_cmu(cfg.data, 'validation')
+    if cfg.train_on_validation:
+        train_seqs = train_seqs + val_seqs
     scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
                                               k=cfg.clusters, seed=cfg.seed)
     sampler = WindowSampler(train_seqs, scheme, cfg, rng)
@@ -247,7 +252,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
               f' mm f_L {metrics["f_L_accuracy"]:.2f} f_F@1s {metrics["f_F_accuracy_1s"]:.2f}'
               f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
               flush=True)
-        if best is None or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']:
+        if (best is None or cfg.train_on_validation
+                or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']):
             best = {'epoch': epoch, 'metrics': metrics,
                     'net': {k: v.clone() for k, v in net.state_dict().items()}}
             # A run cut short still leaves its best model behind.

@@ -67,6 +67,18 @@ def test_train_resume_and_model_file(cmu_root, tmp_path, capsys):
     assert 'resumed from' in capsys.readouterr().out
 
 
+def test_training_on_validation_too_keeps_the_last_epoch(cmu_root, tmp_path, capsys):
+    cfg = training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=3, sgd_epochs=0,
+                               steps_per_epoch=1, output=str(tmp_path / 'model.pt'),
+                               checkpoint=str(tmp_path / 'ck.pt'))
+    training.train(cfg)
+    held_out = int(capsys.readouterr().out.split(' training clips')[0].split()[-1])
+    cfg.train_on_validation, cfg.checkpoint = True, str(tmp_path / 'ck2.pt')
+    training.train(cfg)
+    assert int(capsys.readouterr().out.split(' training clips')[0].split()[-1]) > held_out
+    assert Predictor.load(tmp_path / 'model.pt').training_info['best_epoch'] == 3
+
+
 def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     torch.manual_seed(0)
     sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
