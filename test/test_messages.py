@@ -11,7 +11,7 @@ from sensor_msgs.msg import PointField
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, UVCoordinate
 
-from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros import marker_cdr, markers, messages
 from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
 
@@ -71,6 +71,29 @@ def test_k4a_markers_round_trip(read_as):
     assert sorted(observation.bodies) == [3, 12]
     for b, joints in bodies.items():
         np.testing.assert_allclose(observation.bodies[b], joints, atol=1e-12)
+
+
+@pytest.mark.parametrize('kind', ['uniform', 'frame ids differ', 'layouts differ'])
+def test_markers_of_one_layout_are_read_at_once_as_one_by_one(kind, monkeypatch):
+    msg = messages.k4a_markers(HEADER, {3: body(0), 12: body(1)})
+    msg.markers[7].action = Marker.DELETE
+    if kind == 'frame ids differ':
+        msg.markers[5].header = messages.make_header('depth_camera_lin2', 1234.5678)
+    if kind == 'layouts differ':
+        msg.markers[40].ns = 'body'
+    data = serialize_message(msg)
+    read_uniform, results = marker_cdr._read_uniform, []
+    monkeypatch.setattr(marker_cdr, '_read_uniform',
+                        lambda *args: results.append(read_uniform(*args)) or results[-1])
+    at_once = marker_cdr.read_marker_array(data)
+    assert (results[0] is None) == (kind == 'layouts differ')
+    monkeypatch.setattr(marker_cdr, '_read_uniform', lambda *args: None)
+    one_by_one = marker_cdr.read_marker_array(data)
+    assert at_once == one_by_one and len(at_once) == 64
+    assert at_once[5].frame_id == msg.markers[5].header.frame_id
+    assert at_once[7].action == Marker.DELETE and at_once[8].action == Marker.ADD
+    assert [m.marker_id for m in at_once] == [m.id for m in msg.markers]
+    assert at_once[9][-3:] == tuple(messages._position(msg.markers[9].pose))
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'not CDR', 'empty'])

@@ -8,10 +8,16 @@ objects (header, pose, texture, mesh file...): 4 persons of 32 joints at 50 Hz t
 the node's whole GIL. The node subscribes with ``raw=True`` instead and this module
 walks the CDR bytes (XCDR1, as ROS 2 serialises them) for the few fields it needs:
 each marker's stamp, frame_id, id, action and position.
+
+A tracker's markers usually all have the layout of the first one (the same string and
+sequence lengths). Then every field sits at the same offset in each marker, and all
+markers are read at once with numpy (``_read_uniform``); otherwise marker by marker.
 """
 
 import struct
-from typing import List, NamedTuple
+from typing import List, NamedTuple, Optional
+
+import numpy as np
 
 _ENCAPSULATION = {b'\x00\x00': '>', b'\x00\x01': '<'}  # CDR big / little endian
 
@@ -40,7 +46,9 @@ class _Reader:
         if len(data) < 4 or bytes(data[:2]) not in _ENCAPSULATION:
             raise MalformedMessage('not a CDR-encapsulated message')
         self.data, self.at = data, 4
-        order = _ENCAPSULATION[bytes(data[:2])]
+        self.order = order = _ENCAPSULATION[bytes(data[:2])]
+        # While the first marker is read: where its fields and length fields start.
+        self.fields: Optional[dict] = None
         self.u32 = struct.Struct(order + 'I')
         self.stamp = struct.Struct(order + 'iI')
         self.marker = struct.Struct(order + 'iii')  # id, type, action
@@ -49,14 +57,16 @@ class _Reader:
     def align(self, size: int):
         self.at += -(self.at - 4) % size
 
-    def unpack(self, layout: struct.Struct, align: int = 4):
+    def unpack(self, layout: struct.Struct, align: int = 4, name: str = ''):
         self.align(align)
+        if self.fields is not None and name:
+            self.fields.setdefault(name, []).append(self.at)
         values = layout.unpack_from(self.data, self.at)
         self.at += layout.size
         return values
 
     def count(self) -> int:
-        return self.unpack(self.u32)[0]
+        return self.unpack(self.u32, name='length')[0]
 
     def skip(self, size: int, align: int = 1):
         """Skip ``size`` bytes (after aligning); past the end is malformed."""
@@ -88,17 +98,67 @@ def read_marker_array(data: bytes) -> List[MarkerJoint]:
     """Each marker's stamp, frame_id, id, action and position; MalformedMessage if bad."""
     reader = _Reader(data)
     try:
-        return [_read_marker(reader) for _ in range(reader.count())]
+        count = reader.count()
+        if count == 0:
+            return []
+        start, reader.fields = reader.at, {}
+        first = _read_marker(reader)
+        uniform = _read_uniform(reader, start, count) if count > 1 else None
+        if uniform is not None:
+            return uniform
+        reader.fields = None
+        return [first] + [_read_marker(reader) for _ in range(count - 1)]
     except struct.error as error:
         raise MalformedMessage(f'message ends early: {error}') from None
 
 
+def _read_uniform(r: _Reader, start: int, count: int) -> Optional[List[MarkerJoint]]:
+    """
+    Read all markers at once if each has the first one's layout, else return None.
+
+    The first marker was read from ``start`` to ``r.at`` with its offsets recorded; the
+    next one starts at the next 4-byte boundary. The walk depends only on the length
+    fields and on alignment to 8 bytes: if that stride is a multiple of 8 and every
+    marker's length fields equal the first one's, every marker's fields lie at the
+    first one's offsets.
+    """
+    span = r.at - start
+    stride = span + -(r.at - 4) % 4
+    if stride % 8 or start + (count - 1) * stride + span > len(r.data):
+        return None
+    rows = np.lib.stride_tricks.as_strided(np.frombuffer(r.data, np.uint8, offset=start),
+                                           (count, span), (stride, 1), writeable=False)
+    lengths = [at - start for at in r.fields['length']]
+    columns = (np.array(lengths)[:, None] + np.arange(4)).ravel()
+    if not (rows[:, columns] == rows[0, columns]).all():
+        return None
+
+    def values(at: int, kind: str, n: int) -> np.ndarray:
+        offset = at - start
+        size = n * np.dtype(kind).itemsize
+        return np.ascontiguousarray(rows[:, offset:offset + size]).view(r.order + kind)
+
+    stamp, marker = r.fields['stamp'][0], r.fields['marker'][0]
+    sec, nanosec = values(stamp, 'i4', 1)[:, 0], values(stamp + 4, 'u4', 1)[:, 0]
+    ids, actions = values(marker, 'i4', 3)[:, 0], values(marker, 'i4', 3)[:, 2]
+    points = values(r.fields['point'][0], 'f8', 3)
+    name = lengths[0] + 4  # frame_id, the first string: its bytes without the NUL
+    size = int(r.u32.unpack_from(r.data, start + lengths[0])[0]) - 1
+    names = rows[:, name:name + size]
+    frames = ([bytes(names[0]).decode('utf-8', 'replace')] * count
+              if (names == names[0]).all()
+              else [bytes(n).decode('utf-8', 'replace') for n in names])
+    return [MarkerJoint(*fields) for fields in zip(
+        sec.tolist(), nanosec.tolist(), frames, ids.tolist(), actions.tolist(),
+        *points.T.tolist())]
+
+
 def _read_marker(r: _Reader) -> MarkerJoint:
-    sec, nanosec = r.unpack(r.stamp)
+    sec, nanosec = r.unpack(r.stamp, name='stamp')
     frame_id = r.string().decode('utf-8', 'replace')
     r.skip_string()  # ns
-    marker_id, _, action = r.unpack(r.marker)
-    x, y, z = r.unpack(r.point, 8)  # pose.position
+    marker_id, _, action = r.unpack(r.marker, name='marker')
+    x, y, z = r.unpack(r.point, 8, name='point')  # pose.position
     r.skip(4 * 8 + 3 * 8, 8)  # pose.orientation, scale
     r.skip(4 * 4 + 2 * 4 + 1, 4)  # color, lifetime, frame_locked
     r.skip_sequence(3 * 8, 8)  # points
