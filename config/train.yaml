@@ -21,11 +21,14 @@ any_heading_share: 0.5   # windows seen from a random heading (any walking direc
 action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
 # f_G is fed the network's own labels (f_L, then f_F free-running) in this share of the
 # windows, the ground truth in the others; the paper feeds the ground truth only (0.0).
-# 0.5 closes the gap between training and inference: 314 -> 264 mm world MPJPE at 1 s.
+# 0.5 closes the gap between training and inference: 314 -> 264 mm world MPJPE at 1 s
+# (train split only; README, Model).
 predicted_label_share: 0.5
+# The schedule above was chosen with the validation files held out; the bundled weights
+# were then trained on train + validation (the last epoch is kept).
+train_on_validation: true
 seed: 0
-threads: 1           # two runs (with and without labels) share the 2 cores (the bundled
-                     # weights were trained alone with threads: 2)
+threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64
 forecaster_hidden: 128
 label_encoder_hidden: 32

@@ -20,6 +20,9 @@ yaw_jitter_deg: 10.0
 any_heading_share: 0.5   # windows seen from a random heading (any walking direction)
 action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
 predicted_label_share: 0.0  # f_G sees no labels here: the share would change nothing
+# The schedule above was chosen with the validation files held out; the bundled weights
+# were then trained on train + validation (the last epoch is kept).
+train_on_validation: true
 seed: 0
 threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64
