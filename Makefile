@@ -39,7 +39,11 @@ $(STAMP): $(INSTALL_INPUTS)
 	@test -x $(BIN)/python || { echo "creating $(VENV)"; $(PYTHON) -m venv $(VENV); }
 	@echo "installing requirements into $(VENV) (the first time takes a few minutes)"
 	$(PIP) install -q -r requirements.txt 2>&1 | $(PIP_FILTER)
+	rm -f symlabel_ros/_gru_loops*.so  # a failed build must not leave an old one in use
 	$(PIP) install -q --no-deps -e . 2>&1 | $(PIP_FILTER)
+	@$(BIN)/python -c 'from symlabel_ros import gru_loops; gru_loops.library_path() or print( \
+		"warning: symlabel_ros/gru_loops.c was not compiled (no C compiler?): forecasts run " \
+		"their GRU loops in numpy, about half as fast")'
 	rm -rf $(VENV)/share/symlabel_ros
 	$(BIN)/python -W ignore setup.py -q install_data --install-dir $(VENV_ABS)
 	@touch $@

@@ -24,7 +24,7 @@ setup(
     # -fno-trapping-math lets the gate loop vectorise, results unchanged);
     # without a C compiler the package still works, on numpy loops.
     ext_modules=[Extension(package_name + '._gru_loops', [package_name + '/gru_loops.c'],
-                           extra_compile_args=['-O3', '-fno-trapping-math'],
+                           extra_compile_args=['-O3', '-fno-trapping-math', '-Wno-psabi'],
                            optional=True)],
     install_requires=['numpy', 'setuptools', 'threadpoolctl'],
     zip_safe=False,

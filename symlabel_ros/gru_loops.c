@@ -40,63 +40,33 @@ static inline void store8(float *p, v8 v)
 }
 
 /*
- * out[b, j0:j0 + 8 * n] += x[b, :] @ w[:, j0:j0 + 8 * n] for persons b0 <= b < b0 + nb:
- * nb * n accumulators in registers (n and nb are constants where it is inlined), each
- * weight row slice loaded once for all nb persons. With one person, even and odd rows
- * go to two sets of accumulators, so that twice as many products are in flight.
+ * out[b, j0:j0 + 8 * n] += x[b, :] @ w[:, j0:j0 + 8 * n] for persons b0 <= b < b0 + nb
+ * (nb <= 2): nb * n accumulators in registers, one load of each weight row slice for
+ * both persons.
  */
 static inline void add_block(int n, int nb, int b0, int in, int width, int j0,
                              const float *x, const float *w, float *out)
 {
-    const int sets = nb == 1 ? 2 : 1;
-    v8 acc[4][4];
-    for (int b = 0; b < nb * sets; b++) {
+    v8 acc[2][4];
+    for (int b = 0; b < nb; b++) {
         for (int v = 0; v < n; v++) {
-            acc[b][v] = b < nb ? load8(out + (long)(b0 + b) * width + j0 + 8 * v)
-                               : splat8(0.0f);
+            acc[b][v] = load8(out + (long)(b0 + b) * width + j0 + 8 * v);
         }
     }
-    int i = 0;
-    for (; i + sets <= in; i += sets) {
-        for (int k = 0; k < sets; k++) {
-            const float *row = w + (long)(i + k) * width + j0;
-            for (int b = 0; b < nb; b++) {
-                const float s = x[(long)(b0 + b) * in + i + k];
-                for (int v = 0; v < n; v++) {
-                    acc[b + k][v] += s * load8(row + 8 * v);
-                }
-            }
-        }
-    }
-    for (; i < in; i++) {  /* an odd row left over with one person */
+    for (int i = 0; i < in; i++) {
         const float *row = w + (long)i * width + j0;
-        for (int v = 0; v < n; v++) {
-            acc[0][v] += x[(long)b0 * in + i] * load8(row + 8 * v);
+        for (int b = 0; b < nb; b++) {
+            const float s = x[(long)(b0 + b) * in + i];
+            for (int v = 0; v < n; v++) {
+                acc[b][v] += s * load8(row + 8 * v);
+            }
         }
     }
     for (int b = 0; b < nb; b++) {
         for (int v = 0; v < n; v++) {
-            store8(out + (long)(b0 + b) * width + j0 + 8 * v,
-                   sets == 2 ? acc[b][v] + acc[b + 1][v] : acc[b][v]);
+            store8(out + (long)(b0 + b) * width + j0 + 8 * v, acc[b][v]);
         }
     }
-}
-
-/* Columns j0.. of add_product for nb persons (1 to 4), n and nb as constants: 8 or 12
- * accumulators, within the 16 vector registers of AVX2. Returns the next column. */
-static inline int add_persons(int nb, int b0, int in, int width, int j0,
-                              const float *x, const float *w, float *out)
-{
-    const int n = nb <= 2 ? 4 : (nb == 3 ? 4 : 2);
-    for (; j0 + 8 * n <= width; j0 += 8 * n) {
-        switch (nb) {
-        case 1: add_block(4, 1, b0, in, width, j0, x, w, out); break;
-        case 2: add_block(4, 2, b0, in, width, j0, x, w, out); break;
-        case 3: add_block(4, 3, b0, in, width, j0, x, w, out); break;
-        default: add_block(2, 4, b0, in, width, j0, x, w, out); break;
-        }
-    }
-    return j0;
 }
 
 /* out[b, :] += x[b, :] @ w for b < batch; x [batch, in], w [in, width]. */
@@ -104,10 +74,20 @@ VECTOR_CLONES
 static void add_product(int batch, int in, int width, const float *x, const float *w,
                         float *out)
 {
-    for (int b0 = 0; b0 < batch; b0 += 4) {
-        const int nb = batch - b0 < 4 ? batch - b0 : 4;
-        const int j0 = add_persons(nb, b0, in, width, 0, x, w, out);
-        for (int b = b0; b < b0 + nb; b++) {  /* the columns left over */
+    for (int b0 = 0; b0 < batch; b0 += 2) {
+        const int nb = batch - b0 < 2 ? batch - b0 : 2;
+        int j0 = 0;
+        for (; j0 + 32 <= width; j0 += 32) {
+            if (nb == 2) {
+                add_block(4, 2, b0, in, width, j0, x, w, out);
+            } else {
+                add_block(4, 1, b0, in, width, j0, x, w, out);
+            }
+        }
+        for (; j0 + 8 <= width; j0 += 8) {
+            add_block(1, nb, b0, in, width, j0, x, w, out);
+        }
+        for (int b = b0; b < b0 + nb; b++) {  /* the last width % 8 columns */
             for (int i = 0; i < in; i++) {
                 for (int j = j0; j < width; j++) {
                     out[(long)b * width + j] += x[(long)b * in + i] * w[(long)i * width + j];

@@ -4,7 +4,7 @@
 The compiled GRU loops compute what inference.py's numpy loops compute.
 
 Each loop is run on random weights against a step-by-step numpy reference, for 1 to 9
-persons (the kernel works in blocks of 4 persons and 32 columns, so these sizes reach
+persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
 every remainder) and widths that are not multiples of the blocks. The whole forecast of
 both loop kinds is compared in test_benchmark.
 """
