@@ -6,13 +6,13 @@
  *
  * A forecast is about 220 dependent GRU steps on 1 to 8 persons; in numpy each step is
  * about 15 calls of a microsecond or more, which is most of the time. Here a whole loop
- * is one call from Python (ctypes, gru_kernels.py). The math is nn.GRU's, gate order
+ * is one call from Python (ctypes, gru_loops.py). The math is nn.GRU's, gate order
  * r, z, n, on row-major float32 arrays; inference.py keeps the same loops in numpy,
  * and the tests hold the two (and torch) to float32 rounding.
  *
- * Weights are [in, 3h] (input-major), so a product adds one contiguous weight row per
- * input value, for every person while the row is in cache: it vectorises without
- * reassociating sums, so no -ffast-math is needed.
+ * Weights are [in, 3h] (input-major): a product walks them in blocks of 32 columns,
+ * adding each row's slice into accumulators held in registers, for two persons per
+ * pass. Each sum keeps its order, so no -ffast-math is needed.
  */
 
 #include <string.h>
