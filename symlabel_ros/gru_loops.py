@@ -5,7 +5,8 @@ The compiled GRU loops of gru_loops.c, called through ctypes.
 
 setup.py builds gru_loops.c into ``symlabel_ros/_gru_loops*.so`` (a plain shared library
 with no Python API, so ctypes loads it). ``load()`` returns None where it was not built
-(no C compiler); inference.py then runs the same loops in numpy.
+(no C compiler); inference.py then runs the same loops in numpy (``NumpyLoops``, which
+has this module's interface).
 """
 
 import ctypes
@@ -18,7 +19,9 @@ import numpy as np
 _INT, _PTR = ctypes.c_int, ctypes.c_void_p
 VECTOR = 8  # gru_loops.c steps the gates eight at a time: hidden sizes are multiples
 # Above this hidden size the weights outgrow the L2 cache, and numpy's BLAS streams them
-# faster than these loops (symlabel_bench, paper-sized network: 38 vs 29 ms per forecast).
+# faster than these loops: paper-sized network, 1 person, 38 vs 29 ms per forecast
+# (`symlabel_bench --sections predictor --models default,paper --threads 1` at commit
+# e6c5527, before this limit; the paper rows now run the numpy loops on both paths).
 MAX_HIDDEN = 256
 _SIGNATURES = {
     'gru_run': [_INT] * 3 + [_PTR] * 5,

@@ -77,6 +77,51 @@ class Gru(NamedTuple):
         return np.zeros((batch, self.w_hidden.shape[0]), np.float32)
 
 
+class NumpyLoops:
+    """
+    The three sequential loops of a forecast in numpy, with gru_loops.GruLoops' interface.
+
+    They run where the compiled loops were not built (or do not take the sizes), and are
+    the compiled loops' reference.
+    """
+
+    @staticmethod
+    def run(gates_in: np.ndarray, w_hidden: np.ndarray, b_hidden: np.ndarray,
+            state: np.ndarray) -> np.ndarray:
+        """Run a GRU over projected inputs [B, T, 3h] from state [B, h]; the final state."""
+        return Gru(None, None, w_hidden, b_hidden).run(gates_in, state)
+
+    @staticmethod
+    def decode_labels(table: np.ndarray, w_hidden: np.ndarray, b_hidden: np.ndarray,
+                      head_w: np.ndarray, head_b: np.ndarray, state: np.ndarray,
+                      logits: np.ndarray) -> np.ndarray:
+        """
+        Fill logits[:, 1:], each step fed the previous argmax's input gates (table [L, 3h]).
+
+        The head [h_head, L] reads the first h_head state values; returns the final state.
+        """
+        gru, width = Gru(None, None, w_hidden, b_hidden), head_w.shape[0]
+        for k in range(1, logits.shape[1]):
+            state = gru.step(table[logits[:, k - 1].argmax(-1)], state)
+            logits[:, k] = state[:, :width] @ head_w + head_b
+        return state
+
+    @staticmethod
+    def generate(w_hidden: np.ndarray, b_hidden: np.ndarray, w_pose: np.ndarray,
+                 w_move: np.ndarray, label_gates: np.ndarray, head_w: np.ndarray,
+                 head_b: np.ndarray, prev: np.ndarray, before: np.ndarray,
+                 state: np.ndarray) -> np.ndarray:
+        """f_G free-running: poses [B, steps, dim], each step fed the previous pose and move."""
+        gru = Gru(None, None, w_hidden, b_hidden)
+        out = np.empty((len(prev), label_gates.shape[1], head_w.shape[1]), np.float32)
+        for k in range(label_gates.shape[1]):
+            gates = prev @ w_pose + (prev - before) @ w_move + label_gates[:, k]
+            state = gru.step(gates, state)
+            before, prev = prev, prev + (state @ head_w + head_b)
+            out[:, k] = prev
+        return out
+
+
 class Stack:
     """
     Independent GRUs stepped as one: block-diagonal hidden weights, gates grouped.
@@ -196,10 +241,13 @@ class NumpyNet:
             self.stacked_label_gates = self.label_stack.gates(
                 [self.decoder_gates, self.label_encoder_gates])
 
+    @property
+    def loops(self):
+        """Return the compiled loops or NumpyLoops (a property: ctypes libraries do not pickle)."""
+        return COMPILED_LOOPS if self.compiled else NumpyLoops
+
     def _run(self, gru: Gru, gates_in: np.ndarray, state: np.ndarray) -> np.ndarray:
-        if self.compiled:
-            return COMPILED_LOOPS.run(gates_in, gru.w_hidden, gru.b_hidden, state)
-        return gru.run(gates_in, state)
+        return self.loops.run(gates_in, gru.w_hidden, gru.b_hidden, state)
 
     def label_poses(self, poses: np.ndarray) -> np.ndarray:
         """f_L: poses [B, t, 51] -> observed label logits [B, t, L]."""
@@ -257,14 +305,8 @@ class NumpyNet:
                 logits: np.ndarray) -> np.ndarray:
         """Fill logits[:, 1:], each step fed the previous argmax; d_F's head on the first part."""
         head = self.label_head
-        if self.compiled:
-            return COMPILED_LOOPS.decode_labels(table, gru.w_hidden, gru.b_hidden, head.weight,
-                                                head.bias, state, logits)
-        width = head.weight.shape[0]
-        for k in range(1, logits.shape[1]):
-            state = gru.step(table[logits[:, k - 1].argmax(-1)], state)
-            logits[:, k] = head(state[:, :width])
-        return state
+        return self.loops.decode_labels(table, gru.w_hidden, gru.b_hidden, head.weight,
+                                        head.bias, state, logits)
 
     def generate(self, poses: np.ndarray, labels: np.ndarray, state: np.ndarray,
                  future: int, warmup: int) -> np.ndarray:
@@ -280,18 +322,9 @@ class NumpyNet:
             state = self._run(cell, cell.project(inputs), state)
         # The labels' share of every step's input gates is one product before the loop.
         label_gates = labels[:, t:t + future] @ self.cell_label + cell.b_in
-        prev, before = poses[:, t - 1], poses[:, t - 2]
-        if self.compiled:
-            return COMPILED_LOOPS.generate(cell.w_hidden, cell.b_hidden, self.cell_pose,
-                                           self.cell_move, label_gates, head.weight, head.bias,
-                                           prev, before, state)
-        out = np.empty((len(poses), future, poses.shape[-1]), np.float32)
-        for k in range(future):
-            gates = prev @ self.cell_pose + (prev - before) @ self.cell_move + label_gates[:, k]
-            state = cell.step(gates, state)
-            before, prev = prev, prev + head(state)
-            out[:, k] = prev
-        return out
+        return self.loops.generate(cell.w_hidden, cell.b_hidden, self.cell_pose, self.cell_move,
+                                   label_gates, head.weight, head.bias, poses[:, t - 1],
+                                   poses[:, t - 2], state)
 
     def forecast(self, poses: np.ndarray, future: int, warmup: int):
         """

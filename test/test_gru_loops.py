@@ -3,7 +3,7 @@
 """
 The compiled GRU loops compute what inference.py's numpy loops compute.
 
-Each loop is run on random weights against a step-by-step numpy reference, for 1 to 9
+Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
 persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
 every remainder) and widths that are not multiples of the blocks. The whole forecast of
 both loop kinds is compared in test_benchmark.
@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from symlabel_ros import gru_loops
-from symlabel_ros.inference import COMPILED_LOOPS, Gru, NumpyNet
+from symlabel_ros.inference import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
 from symlabel_ros.network import NetConfig, SymLabelNet
 
 TOLERANCE = 2e-6
@@ -41,7 +41,8 @@ def test_run_is_the_numpy_loop(batch):
     gru = _gru(rng, 7, 40)
     gates, state = _random(rng, batch, 11, 120), _random(rng, batch, 40)
     out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
-    np.testing.assert_allclose(out, gru.run(gates, state), atol=TOLERANCE)
+    np.testing.assert_allclose(out, NumpyLoops.run(gates, gru.w_hidden, gru.b_hidden, state),
+                               atol=TOLERANCE)
     assert np.abs(out - state).max() > 0.01  # it did step
 
 
@@ -55,10 +56,9 @@ def test_decode_labels_feeds_back_the_argmax(batch):
     state = _random(rng, batch, h)
     logits = np.zeros((batch, steps, labels), np.float32)
     logits[:, 0] = _random(rng, batch, labels)
-    expected, reference = logits.copy(), state
-    for k in range(1, steps):
-        reference = gru.step(table[expected[:, k - 1].argmax(-1)], reference)
-        expected[:, k] = reference[:, :head_in] @ head_w + head_b
+    expected = logits.copy()
+    reference = NumpyLoops.decode_labels(table, gru.w_hidden, gru.b_hidden, head_w, head_b,
+                                         state, expected)
     out = COMPILED_LOOPS.decode_labels(table, gru.w_hidden, gru.b_hidden, head_w, head_b,
                                        state, logits)
     np.testing.assert_allclose(out, reference, atol=TOLERANCE)
@@ -76,15 +76,12 @@ def test_generate_feeds_back_the_pose_and_its_displacement(batch):
     label_gates = _random(rng, batch, steps, 3 * h)
     prev, before, state = _random(rng, batch, dim), _random(rng, batch, dim), \
         _random(rng, batch, h)
-    out = COMPILED_LOOPS.generate(gru.w_hidden, gru.b_hidden, w_pose, w_move, label_gates,
-                                  head_w, head_b, prev, before, state)
-    expected = []
-    for k in range(steps):
-        gates = prev @ w_pose + (prev - before) @ w_move + label_gates[:, k]
-        state = gru.step(gates, state)
-        before, prev = prev, prev + state @ head_w + head_b
-        expected.append(prev)
-    np.testing.assert_allclose(out, np.stack(expected, 1), atol=10 * TOLERANCE)
+    arguments = (gru.w_hidden, gru.b_hidden, w_pose, w_move, label_gates, head_w, head_b,
+                 prev, before, state)
+    out = COMPILED_LOOPS.generate(*arguments)
+    expected = NumpyLoops.generate(*arguments)
+    np.testing.assert_allclose(out, expected, atol=10 * TOLERANCE)
+    assert np.abs(np.diff(out, axis=1)).max() > 0.01  # the poses move
 
 
 def test_gates_saturate_without_overflow():
