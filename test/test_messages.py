@@ -103,6 +103,9 @@ def test_malformed_marker_bytes_raise_a_clear_error(damage):
            'empty': b''}[damage]
     with pytest.raises(MalformedMessage):
         messages.from_k4a_cdr(bad)
+    rejected = messages.k4a_cdr_observation(bad)  # the node's and the bag tool's reading
+    assert rejected.header is None and not rejected.bodies
+    assert rejected.rejected == {messages.MALFORMED_MESSAGE: 1}
 
 
 def test_k4a_joints_without_a_canonical_one_sit_at_the_nearest():

@@ -67,12 +67,21 @@ def test_train_resume_and_model_file(cmu_root, tmp_path, capsys):
     assert 'resumed from' in capsys.readouterr().out
 
 
-def test_training_on_validation_too_keeps_the_last_epoch(cmu_root, tmp_path, capsys):
+def test_training_on_validation_too_keeps_the_last_epoch(cmu_root, tmp_path, capsys,
+                                                         monkeypatch):
+    validate = training.validate
+    errors = iter([90.0, 95.0, 99.0] * 2)  # validation is best after the first epoch
+
+    def worsening(*args):
+        return {**validate(*args), 'mpjpe_mean_mm': next(errors)}
+
+    monkeypatch.setattr(training, 'validate', worsening)
     cfg = training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=3, sgd_epochs=0,
                                steps_per_epoch=1, output=str(tmp_path / 'model.pt'),
                                checkpoint=str(tmp_path / 'ck.pt'))
     training.train(cfg)
     held_out = int(capsys.readouterr().out.split(' training clips')[0].split()[-1])
+    assert Predictor.load(tmp_path / 'model.pt').training_info['best_epoch'] == 1
     cfg.train_on_validation, cfg.checkpoint = True, str(tmp_path / 'ck2.pt')
     training.train(cfg)
     assert int(capsys.readouterr().out.split(' training clips')[0].split()[-1]) > held_out

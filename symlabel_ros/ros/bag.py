@@ -16,7 +16,6 @@ and bad arguments end with a message and exit code 2.
 import argparse
 from collections import Counter
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 import shutil
 import sys
@@ -38,7 +37,6 @@ from symlabel_ros.mocap import DataFileError
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
-from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
                                      persons_refusal, read_messages,
                                      skeleton_connection, type_name)
@@ -102,16 +100,12 @@ def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
 def decode(reader, connection, fmt: str) -> Iterator[messages.Observation]:
     """Observations of the skeleton topic, decoded as the node decodes them."""
     if fmt == 'pose_array':
-        convert = partial(messages.from_pose_array,
-                          layout=messages.PoseArrayLayout(JOINT_NAMES))
+        layout = messages.PoseArrayLayout(JOINT_NAMES)
         for _, msg in read_messages(reader, connection):
-            yield convert(msg)
+            yield messages.from_pose_array(msg, layout)
         return
     for _, serialised in read_messages(reader, connection, raw=True):
-        try:
-            yield messages.from_k4a_cdr(serialised)
-        except MalformedMessage:  # counted, as the node counts it
-            yield messages.Observation(rejected={messages.MALFORMED_MESSAGE: 1})
+        yield messages.k4a_cdr_observation(serialised)
 
 
 @dataclass

@@ -140,7 +140,7 @@ def _read_uniform(r: _Reader, start: int, count: int) -> Optional[List[MarkerJoi
 
     stamp, marker = r.fields['stamp'][0], r.fields['marker'][0]
     sec, nanosec = values(stamp, 'i4', 1)[:, 0], values(stamp + 4, 'u4', 1)[:, 0]
-    ids, actions = values(marker, 'i4', 3)[:, 0], values(marker, 'i4', 3)[:, 2]
+    ids, _, actions = values(marker, 'i4', 3).T  # id, type, action
     points = values(r.fields['point'][0], 'f8', 3)
     name = lengths[0] + 4  # frame_id, the first string: its bytes without the NUL
     size = int(r.u32.unpack_from(r.data, start + lengths[0])[0]) - 1

@@ -125,6 +125,14 @@ def from_k4a_cdr(data: bytes) -> Observation:
                          stamp=Time(sec=markers[i].sec, nanosec=markers[i].nanosec)))
 
 
+def k4a_cdr_observation(data: bytes) -> Observation:
+    """``from_k4a_cdr``, with malformed bytes a counted rejection instead of an error."""
+    try:
+        return from_k4a_cdr(data)
+    except marker_cdr.MalformedMessage:
+        return Observation(rejected={MALFORMED_MESSAGE: 1})
+
+
 def _k4a_observation(markers, header_of) -> Observation:
     """Bodies from (id, action, position) triples; the header is the first kept marker's."""
     joints: Dict[int, np.ndarray] = {}

@@ -37,7 +37,6 @@ from visualization_msgs.msg import MarkerArray
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
-from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason, RESETS
 
@@ -173,7 +172,7 @@ class SymlabelNode(Node):
     def _decoder(self):
         input_format = self._param('input_format')
         if input_format == 'k4a_markers':  # read from the serialised bytes (raw=True)
-            return messages.from_k4a_cdr
+            return messages.k4a_cdr_observation
         if input_format == 'pose_array':
             try:
                 layout = messages.PoseArrayLayout(self._param('joint_names'))
@@ -234,10 +233,7 @@ class SymlabelNode(Node):
     # --- input ----------------------------------------------------------------------------
 
     def _on_skeletons(self, msg):
-        try:
-            observation = self._decode(msg)
-        except MalformedMessage:
-            observation = messages.Observation(rejected={messages.MALFORMED_MESSAGE: 1})
+        observation = self._decode(msg)
         with self._lock:
             vanished = self._ingest(observation)
         self._wake.set()
