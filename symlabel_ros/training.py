@@ -60,6 +60,9 @@ class TrainConfig:
     # Train on the validation files too, once the schedule was chosen with them held out:
     # the last epoch's model is kept, since validation then measures fit, not generalisation.
     train_on_validation: bool = False
+    # Decay of an exponential moving average of the weights, taken after every step;
+    # the average is validated and saved instead of the last step's weights. 0: off.
+    weight_average_decay: float = 0.0
     seed: int = 0
     threads: int = 2
     tcn_channels: int = 64
@@ -192,6 +195,37 @@ def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
     }
 
 
+class WeightAverage:
+    """
+    Exponential moving average of a network's weights (Polyak averaging).
+
+    The average of the last few thousand steps sits nearer the middle of the minimum
+    the optimiser wanders around than any single step. Its decay ramps up from 0 over
+    the first steps (as in TensorFlow's ExponentialMovingAverage), so the random
+    initial weights fade out quickly.
+    """
+
+    def __init__(self, net: SymLabelNet, decay: float, steps: int = 0, weights=None):
+        self.decay, self.steps = decay, steps
+        self.weights = weights or {k: v.detach().clone() for k, v in net.state_dict().items()}
+
+    @torch.no_grad()
+    def update(self, net: SymLabelNet):
+        self.steps += 1
+        share = 1.0 - min(self.decay, (1 + self.steps) / (10 + self.steps))
+        for name, value in net.state_dict().items():
+            self.weights[name].lerp_(value, share)
+
+    def network(self, net: SymLabelNet) -> SymLabelNet:
+        """Copy ``net`` with the averaged weights in place of its own."""
+        averaged = SymLabelNet(net.cfg)
+        averaged.load_state_dict(self.weights)
+        return averaged
+
+    def state(self) -> dict:
+        return {'decay': self.decay, 'steps': self.steps, 'weights': self.weights}
+
+
 def make_optimizer(net, cfg: TrainConfig, epoch: int):
     if epoch < cfg.adam_epochs:
         return torch.optim.Adam(net.parameters(), cfg.adam_lr)
@@ -215,11 +249,14 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
     net = SymLabelNet(cfg.net_config(len(scheme.label_names)))
     epoch, history, best = 0, [], None
     optimizer = make_optimizer(net, cfg, 0)
+    average = WeightAverage(net, cfg.weight_average_decay) if cfg.weight_average_decay else None
     checkpoint = Path(cfg.checkpoint)
     if resume and checkpoint.exists():
         state = torch.load(checkpoint, weights_only=False)
         net.load_state_dict(state['net'])
         epoch, history, best = state['epoch'], state['history'], state['best']
+        if average:
+            average = WeightAverage(net, **state['average'])
         optimizer = make_optimizer(net, cfg, epoch)
         if state['phase'] == ('adam' if epoch < cfg.adam_epochs else 'sgd'):
             optimizer.load_state_dict(state['optimizer'])
@@ -239,28 +276,36 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
             optimizer.step()
+            if average:
+                average.update(net)
             for k, v in parts.items():
                 sums[k] = sums.get(k, 0.0) + v / cfg.steps_per_epoch
         epoch += 1
-        metrics = validate(net, val_joints, val_labels, cfg)
+        kept = average.network(net) if average else net
+        metrics = validate(kept, val_joints, val_labels, cfg)
+        # The last step's weights too, to see what the average is worth.
+        last_step = validate(net, val_joints, val_labels, cfg) if average else {}
         history.append({'epoch': epoch, **sums, **metrics,
+                        **{f'last_step_{k}': v for k, v in last_step.items()},
                         'seconds': time.time() - epoch_start})
         phase = 'adam' if epoch <= cfg.adam_epochs else 'sgd'
         print(f'epoch {epoch}/{cfg.epochs} {phase} '
               + ' '.join(f'{k} {v:.4f}' for k, v in sums.items())
               + f' | val 1s {metrics["mpjpe_1s_mm"]:.1f} mm mean {metrics["mpjpe_mean_mm"]:.1f}'
               f' mm f_L {metrics["f_L_accuracy"]:.2f} f_F@1s {metrics["f_F_accuracy_1s"]:.2f}'
-              f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
+              + (f' (last step: mean {last_step["mpjpe_mean_mm"]:.1f} mm)' if last_step else '')
+              + f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
               flush=True)
         if (best is None or cfg.train_on_validation
                 or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']):
             best = {'epoch': epoch, 'metrics': metrics,
-                    'net': {k: v.clone() for k, v in net.state_dict().items()}}
+                    'net': {k: v.clone() for k, v in kept.state_dict().items()}}
             # A run cut short still leaves its best model behind.
-            save_model(cfg.output, net, scheme, cfg.history, cfg.warmup,
+            save_model(cfg.output, kept, scheme, cfg.history, cfg.warmup,
                        _run_info(cfg, best, history))
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
         torch.save({'net': net.state_dict(), 'optimizer': optimizer.state_dict(),
+                    'average': average.state() if average else None,
                     'epoch': epoch, 'phase': phase, 'history': history, 'best': best},
                    checkpoint)
     net.load_state_dict(best['net'])

@@ -88,6 +88,43 @@ def test_training_on_validation_too_keeps_the_last_epoch(cmu_root, tmp_path, cap
     assert Predictor.load(tmp_path / 'model.pt').training_info['best_epoch'] == 3
 
 
+def test_weight_average_follows_the_steps_with_a_ramped_decay():
+    net = SymLabelNet(training.TrainConfig(**TINY).net_config(4))
+    start = {k: v.clone() for k, v in net.state_dict().items()}
+    average = training.WeightAverage(net, decay=0.9)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.add_(1.0)
+    average.update(net)  # share 1 - 2/11 of the step: the start weights fade fast
+    average.update(net)  # share 1 - 3/12
+    moved = 1.0 - (2 / 11) * (3 / 12)
+    name = next(n for n, _ in net.named_parameters())
+    torch.testing.assert_close(average.weights[name], start[name] + moved)
+    for _ in range(100):  # the ramp ends at the decay itself
+        average.update(net)
+    assert average.steps == 102
+    torch.testing.assert_close(average.network(net).state_dict()[name], start[name] + 1.0)
+
+
+def test_training_keeps_the_averaged_weights_across_a_resume(cmu_root, tmp_path, capsys):
+    cfg = training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1, sgd_epochs=1,
+                               steps_per_epoch=2, weight_average_decay=0.99,
+                               train_on_validation=True, output=str(tmp_path / 'model.pt'),
+                               checkpoint=str(tmp_path / 'ck.pt'))
+    training.train(cfg)
+    assert '(last step: mean' in capsys.readouterr().out
+    cfg.sgd_epochs = 2
+    training.train(cfg, resume=True)
+    state = torch.load(tmp_path / 'ck.pt', weights_only=False)
+    assert state['average']['steps'] == 6  # the resumed run went on from step 4
+    saved = torch.load(tmp_path / 'model.pt', weights_only=False)['state_dict']  # last epoch
+    name = next(iter(saved))
+    torch.testing.assert_close(saved[name], state['average']['weights'][name])
+    assert not torch.equal(saved[name], state['net'][name])  # not the last step's weights
+    info = Predictor.load(tmp_path / 'model.pt').training_info
+    assert 'last_step_mpjpe_mean_mm' in info['history'][-1]
+
+
 def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     torch.manual_seed(0)
     sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
