@@ -23,6 +23,10 @@ predicted_label_share: 0.0  # f_G sees no labels here: the share would change no
 # The schedule above was chosen with the validation files held out; the bundled weights
 # were then trained on train + validation (the last epoch is kept).
 train_on_validation: true
+# An exponential moving average of the weights is validated and shipped instead of the
+# last step's weights: validation mean 105.9 vs 106.2 mm at the last epoch, 105.5 vs 106.2 at the
+# best ones (train files only; README, Model).
+weight_average_decay: 0.999
 seed: 0
 threads: 1           # two runs (with and without labels) share the 2 cores
 tcn_channels: 64

@@ -45,6 +45,14 @@ def _label_feeding(share: float) -> str:
             'feeds the ground truth only; its own labels are what f_G gets at inference).')
 
 
+def _weight_average(decay: float) -> str:
+    if not decay:
+        return ''
+    return (' The shipped weights are an exponential moving average of the weights over '
+            f'the training steps (decay {decay} per step: about the last '
+            f'{1 / (1 - decay):.0f} steps).')
+
+
 def _schedule(info: dict, predictor: Predictor) -> str:
     cfg = info['config']
     net = predictor.meta['net_config']
@@ -60,7 +68,8 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'- Adam lr {cfg["adam_lr"]} for {cfg["adam_epochs"]} epochs, then SGD lr '
         f'{cfg["sgd_lr"]} (momentum 0.9) for {cfg["sgd_epochs"]} epochs; '
         f'{cfg["steps_per_epoch"]} steps of batch {cfg["batch_size"]} per epoch; '
-        + _label_feeding(cfg.get('predicted_label_share', 0.0)),
+        + _label_feeding(cfg.get('predicted_label_share', 0.0))
+        + _weight_average(cfg.get('weight_average_decay', 0.0)),
         f'- Augmentation: speeds {cfg["speeds"]}, mirroring {cfg["mirror"]}, yaw jitter '
         f'+-{cfg["yaw_jitter_deg"]} deg, share of windows from a random heading '
         f'{cfg.get("any_heading_share", 0.0)}, action balance '
