@@ -103,11 +103,13 @@ def _targets(report: dict) -> str:
 
 
 def _check(name: str, values, bounds, horizons, frame: str) -> str:
-    """One target line: met, or by how much it was missed and where."""
-    misses = [f'{h} ms: {v:.1f} > {b:.1f}' for h, v, b in zip(horizons, values, bounds)
-              if v > b]
-    verdict = 'met' if not misses else 'missed (' + '; '.join(misses) + ')'
-    return f'- {name}, {frame}: {verdict}'
+    """One target line: met and by how little at the closest, or where it was missed."""
+    rows = list(zip(horizons, values, bounds))
+    misses = [f'{h} ms: {v:.1f} > {b:.1f}' for h, v, b in rows if v > b]
+    if misses:
+        return f'- {name}, {frame}: missed (' + '; '.join(misses) + ')'
+    h, v, b = min(rows, key=lambda row: row[2] - row[1])
+    return f'- {name}, {frame}: met (closest: {h} ms, {v:.1f} vs {b:.1f})'
 
 
 def _target_checks(report: dict) -> str:

@@ -35,3 +35,10 @@ def test_card_quotes_the_report_and_checks_the_targets(cmu_root, tmp_path):
     assert 'Targets of the issue, checked:' in card
     assert 'mocap.cs.cmu.edu' in card
     assert card.count('beats both baselines from 160 ms on') == 2
+
+
+def test_a_target_line_says_the_closest_margin_or_every_miss():
+    assert model_card._check('beats x', [50.0, 90.0], [80.0, 95.0], [160, 320], 'world') == (
+        '- beats x, world: met (closest: 320 ms, 90.0 vs 95.0)')
+    assert model_card._check('beats x', [50.0, 96.0], [80.0, 95.0], [160, 320], 'local') == (
+        '- beats x, local: missed (320 ms: 96.0 > 95.0)')
