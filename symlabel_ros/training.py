@@ -223,7 +223,7 @@ class WeightAverage:
         return averaged
 
     def state(self) -> dict:
-        return {'decay': self.decay, 'steps': self.steps, 'weights': self.weights}
+        return {'steps': self.steps, 'weights': self.weights}
 
 
 def make_optimizer(net, cfg: TrainConfig, epoch: int):
@@ -255,8 +255,9 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
         state = torch.load(checkpoint, weights_only=False)
         net.load_state_dict(state['net'])
         epoch, history, best = state['epoch'], state['history'], state['best']
-        if average:
-            average = WeightAverage(net, **state['average'])
+        if average and state.get('average'):  # else the average starts here
+            average = WeightAverage(net, cfg.weight_average_decay, state['average']['steps'],
+                                    state['average']['weights'])
         optimizer = make_optimizer(net, cfg, epoch)
         if state['phase'] == ('adam' if epoch < cfg.adam_epochs else 'sgd'):
             optimizer.load_state_dict(state['optimizer'])

@@ -123,6 +123,13 @@ def test_training_keeps_the_averaged_weights_across_a_resume(cmu_root, tmp_path,
     assert not torch.equal(saved[name], state['net'][name])  # not the last step's weights
     info = Predictor.load(tmp_path / 'model.pt').training_info
     assert 'last_step_mpjpe_mean_mm' in info['history'][-1]
+    # A run started without the average gets one from where it is resumed with it.
+    cfg.weight_average_decay, cfg.sgd_epochs, cfg.checkpoint = 0.0, 1, str(tmp_path / 'c2.pt')
+    training.train(cfg)
+    assert torch.load(tmp_path / 'c2.pt', weights_only=False)['average'] is None
+    cfg.weight_average_decay, cfg.sgd_epochs = 0.99, 2
+    training.train(cfg, resume=True)
+    assert torch.load(tmp_path / 'c2.pt', weights_only=False)['average']['steps'] == 2
 
 
 def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
