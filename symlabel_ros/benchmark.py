@@ -38,7 +38,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Set
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -421,7 +421,7 @@ def node_run(motion: np.ndarray, persons: int, seconds: float, domain_id: int,
     node = rclpy.create_node('symlabel_bench', context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    sent: Dict[int, float] = {}
+    sent: Set[int] = set()  # the stamps published: latency counts from them
     clouds, diagnostics = [], []
 
     def on_cloud(msg, info):
@@ -480,7 +480,7 @@ def node_run(motion: np.ndarray, persons: int, seconds: float, domain_id: int,
             stamp_ns = start_ns + i * 1000000000 // int(RATE_HZ)
             header.stamp.sec, header.stamp.nanosec = divmod(stamp_ns, 1000000000)
             publisher.publish(msg)
-            sent[stamp_ns] = stamp_ns
+            sent.add(stamp_ns)
             if i == warm:
                 measure_from_ns = stamp_ns
         wall = time.perf_counter() - wall_start
@@ -521,9 +521,8 @@ def _node_figures(sent, clouds, diagnostics, diag_start, measure_from_ns, wall):
     counters include every input; ``diag_start`` is the first one of the measurement.
     """
     measured = [c for c in clouds if c[0] >= measure_from_ns and c[0] in sent]
-    published = [(source - sent[stamp]) / 1e6 for stamp, source, _, _, _ in measured
-                 if source > 0]
-    received = [(arrival - sent[stamp]) / 1e6 for stamp, _, _, arrival, _ in measured]
+    published = [(source - stamp) / 1e6 for stamp, source, _, _, _ in measured if source > 0]
+    received = [(arrival - stamp) / 1e6 for stamp, _, _, arrival, _ in measured]
     inputs = sum(1 for stamp in sent if stamp >= measure_from_ns)
     out = {'inputs_published': inputs,
            'forecast_messages': len(measured),
