@@ -223,6 +223,7 @@ class WeightAverage:
         return averaged
 
     def state(self) -> dict:
+        """Return what a resume passes back to the constructor."""
         return {'steps': self.steps, 'weights': self.weights}
 
 
@@ -256,8 +257,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
         net.load_state_dict(state['net'])
         epoch, history, best = state['epoch'], state['history'], state['best']
         if average and state.get('average'):  # else the average starts here
-            average = WeightAverage(net, cfg.weight_average_decay, state['average']['steps'],
-                                    state['average']['weights'])
+            average = WeightAverage(net, cfg.weight_average_decay, **state['average'])
         optimizer = make_optimizer(net, cfg, epoch)
         if state['phase'] == ('adam' if epoch < cfg.adam_epochs else 'sgd'):
             optimizer.load_state_dict(state['optimizer'])
