@@ -1,5 +1,6 @@
 # Development tasks for symlabel_ros. Everything runs in a local venv (.venv) that holds
-# ROS 2 from PyPI wheels, CPU torch and this package (editable install).
+# ROS 2 from PyPI wheels, CPU torch and this package (editable install), and, where
+# ../shared/ros2_wheels exists, launch, launch_testing and the ros2 command line.
 
 SHELL := bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -21,6 +22,19 @@ ROS_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
 PIP := $(BIN)/pip --disable-pip-version-check
 PIP_FILTER := { grep -v 'is ignored' || true; }
 
+# No registry carries launch, launch_testing or the ros2 CLI; this folder holds them as
+# wheels (its README: installed without their metadata's dependencies, these instead; pytest
+# below 9, pinned in requirements.txt; never PyPI's `lark`, which breaks the rosidl parser).
+ROS2_WHEELS := ../shared/ros2_wheels
+ROS2_WHEEL_FILES := $(wildcard $(ROS2_WHEELS)/*.whl)
+ROS2_WHEEL_DEPS := osrf-pycommon pyyaml psutil netifaces argcomplete packaging catkin-pkg \
+	importlib-metadata
+# The wheels name ament_index_python, which the venv has as ros-ament-index-python.
+ROS2_FILTER := { grep -v -e 'is ignored' -e 'requires ament_index_python' \
+	-e "dependency resolver does not currently" || true; }
+# Where ros2 run and launch_ros look for a package's executables (colcon puts them there).
+LIBEXEC := $(VENV)/lib/symlabel_ros
+
 STAMP := $(VENV)/.installed
 # The package is installed editable, so Python sources are used in place. Editable installs
 # leave out data_files, so install_data copies them (setup.py's list: package.xml, ament
@@ -29,7 +43,7 @@ STAMP := $(VENV)/.installed
 INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symlabel_ros \
 	symlabel_ros/gru_loops.c \
 	launch config symlabel_ros/models \
-	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt)
+	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
 .PHONY: venv test demo bench train eval model-card lint clean distclean
 
@@ -39,6 +53,15 @@ $(STAMP): $(INSTALL_INPUTS)
 	@test -x $(BIN)/python || { echo "creating $(VENV)"; $(PYTHON) -m venv $(VENV); }
 	@echo "installing requirements into $(VENV) (the first time takes a few minutes)"
 	$(PIP) install -q -r requirements.txt 2>&1 | $(PIP_FILTER)
+ifneq ($(ROS2_WHEEL_FILES),)
+	@echo "installing launch, launch_testing and the ros2 CLI from $(ROS2_WHEELS)"
+	$(PIP) install -q --no-deps $(ROS2_WHEELS)/*.whl 2>&1 | $(ROS2_FILTER)
+	$(PIP) install -q $(ROS2_WHEEL_DEPS) 2>&1 | $(PIP_FILTER)
+else
+	@echo "note: no $(ROS2_WHEELS): the venv gets no ros2 CLI, launch or launch_testing" \
+		"(a ROS 2 installation provides them; see README, Quick start)"
+endif
+	@echo "installing symlabel_ros (editable; compiles symlabel_ros/gru_loops.c)"
 	rm -f symlabel_ros/_gru_loops*.so  # a failed build must not leave an old one in use
 	$(PIP) install -q --no-deps -e . 2>&1 | $(PIP_FILTER)
 	@$(BIN)/python -c 'from symlabel_ros import gru_loops; gru_loops.library_path() or print( \
@@ -46,6 +69,14 @@ $(STAMP): $(INSTALL_INPUTS)
 		"their GRU loops in numpy, about half as fast")'
 	rm -rf $(VENV)/share/symlabel_ros
 	$(BIN)/python -W ignore setup.py -q install_data --install-dir $(VENV_ABS)
+	@# The console scripts, linked where colcon would install them (setup.cfg's
+	@# install_scripts), so that ros2 run and ros2 launch find them.
+	rm -rf $(LIBEXEC) && mkdir -p $(LIBEXEC)
+	for script in $$($(BIN)/python -c 'from importlib.metadata import distribution; \
+		print(*(e.name for e in distribution("symlabel_ros").entry_points \
+		if e.group == "console_scripts"))'); do ln -s ../../bin/$$script $(LIBEXEC)/; done
+	@echo "done: \`source setup.bash\` puts the symlabel_* commands (and ros2, where" \
+		"installed) on PATH with the ROS environment of this venv"
 	@touch $@
 
 test: venv
