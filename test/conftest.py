@@ -1,13 +1,26 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Shared fixtures: the real CMU data beside the repository."""
+"""Shared fixtures: the real CMU data beside the repository; the run's DDS domains."""
 
+import os
 from pathlib import Path
 
+import domains
 import pytest
 
 CMU_ROOT = Path(__file__).resolve().parents[1].parent / 'shared' / 'data' / 'cmu_mocap'
 H36M_SKELETON = CMU_ROOT.parent / 'h36m_format' / 'skeleton.json'
+
+
+def pytest_configure(config):
+    # Before any test starts a node: DDS on this host only, on this run's own domains.
+    domains.claim_block()
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+def pytest_report_header(config):
+    first = domains.domain(0)
+    return f'ROS_DOMAIN_ID {first} (this run holds {first}-{first + domains.BLOCK - 1})'
 
 
 @pytest.fixture(scope='session')

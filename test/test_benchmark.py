@@ -11,6 +11,7 @@ well under a millimetre.
 
 import json
 
+from domains import domain
 import numpy as np
 import pytest
 import torch
@@ -21,7 +22,6 @@ from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 
 TOLERANCE_M = 1e-5
-BENCH_DOMAIN = 88
 
 
 @pytest.fixture(scope='module')
@@ -111,7 +111,8 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
 def test_benchmark_node_run_writes_figures(cmu_root, tmp_path):
     out_json, out_md = tmp_path / 'bench.json', tmp_path / 'bench.md'
     rc = benchmark.main(['--sections', 'node', '--data', str(cmu_root), '--persons', '2',
-                         '--seconds', '3', '--domain-id', str(BENCH_DOMAIN), '--node-threads', '1',
+                         '--seconds', '3', '--domain-id', str(domain()),
+                         '--node-threads', '1',
                          '--json', str(out_json), '--markdown', str(out_md)])
     assert rc == 0
     (run,) = json.loads(out_json.read_text())['node']['runs']

@@ -3,9 +3,9 @@
 """
 The node as a process, fed real CMU motion, checked through its topics and parameters.
 
-Two runs, each on its own DDS domain: two persons (walking, washing a window 2 m to the
-side) as Azure Kinect markers at 30 Hz, then one walking person as a PoseArray at 50 Hz
-and at 30 Hz. Each run is recorded once by a module fixture; the tests read the record.
+Two runs, each on a DDS domain of its own (domains.py): two persons (walking, washing a
+window 2 m to the side) as Azure Kinect markers at 30 Hz, then one walking person as a
+PoseArray at 50 Hz and at 30 Hz. Each run is recorded once by a module fixture; the tests read the record.
 """
 
 from pathlib import Path
@@ -14,6 +14,7 @@ import subprocess
 import time
 from types import SimpleNamespace
 
+from domains import domain
 import numpy as np
 import pytest
 from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_diagnostics,
@@ -72,8 +73,9 @@ def k4a_run(cmu_root):
     ticks = k4a_ticks({1: walk, 2: wash}, rate, STAMP0)
     split = int(4.5 * rate)
     run = SimpleNamespace(rate=rate, walk=walk, wash=wash)
-    with ros_context(41) as context:
-        node = NodeProcess(41, dict(PARAMETERS, predict_every=25), params_file=CONFIG)
+    with ros_context(domain(0)) as context:
+        node = NodeProcess(domain(0), dict(PARAMETERS, predict_every=25),
+                           params_file=CONFIG)
         probe = Probe(context, input_type('k4a_markers'))
         try:
             probe.wait_for_node(node)
@@ -258,8 +260,9 @@ def pose_array_run(cmu_root):
     fast = continued(cmu_motion(cmu_root, WALK, 50.0), 125)
     slow = continued(cmu_motion(cmu_root, WALK, 30.0), 200)[76:136]
     run = SimpleNamespace()
-    with ros_context(42) as context:
-        node = NodeProcess(42, dict(PARAMETERS, input_format='pose_array', predict_every=10))
+    with ros_context(domain(1)) as context:
+        node = NodeProcess(domain(1),
+                           dict(PARAMETERS, input_format='pose_array', predict_every=10))
         # Only what these tests read: markers and trajectories (built only when someone
         # listens) would add load that this rate check is not about.
         probe = Probe(context, input_type('pose_array'), ('points', 'diagnostics'))
@@ -314,9 +317,9 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         'cannot read model file': {'model_path': str(broken)},
         'engine must be one of': {'engine': 'onnx'},
     }
-    processes = {reason: subprocess.Popen(node_command(parameters), env=ros_env(43),
-                                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                          text=True)
+    processes = {reason: subprocess.Popen(node_command(parameters),
+                                          env=ros_env(domain(2)), stdout=subprocess.PIPE,
+                                          stderr=subprocess.STDOUT, text=True)
                  for reason, parameters in cases.items()}
     for reason, process in processes.items():
         output, _ = process.communicate(timeout=START_TIMEOUT)

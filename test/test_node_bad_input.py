@@ -11,6 +11,7 @@ change for everyone. A second node takes PoseArrays with a wrong joint count.
 
 from types import SimpleNamespace
 
+from domains import domain
 import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
@@ -73,10 +74,10 @@ def bad_run(cmu_root):
     walk50 = cmu_motion(cmu_root, 'test/walking/walking_1.txt', 50.0)[:85]
     run = SimpleNamespace()
     # Both nodes start at once; their start-up (torch import) dominates the run time.
-    k4a_node = NodeProcess(44, PARAMETERS)
-    pose_node = NodeProcess(45, dict(PARAMETERS, input_format='pose_array'))
+    k4a_node = NodeProcess(domain(0), PARAMETERS)
+    pose_node = NodeProcess(domain(1), dict(PARAMETERS, input_format='pose_array'))
     try:
-        with ros_context(44) as context:
+        with ros_context(domain(0)) as context:
             probe = Probe(context, input_type('k4a_markers'), OUTPUTS)
             probe.wait_for_node(k4a_node)
             ticks = k4a_stream(walk, wash)
@@ -88,7 +89,7 @@ def bad_run(cmu_root):
             run.k4a = SimpleNamespace(alive=k4a_node.alive(), received=probe.received,
                                       diagnostics=latest_diagnostics(probe))
             probe.close()
-        with ros_context(45) as context:
+        with ros_context(domain(1)) as context:
             probe = Probe(context, input_type('pose_array'), OUTPUTS)
             probe.wait_for_node(pose_node)
             ticks = pose_array_ticks(walk50, 50.0, STAMP0)

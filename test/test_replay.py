@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 
+from domains import domain
 from geometry_msgs.msg import PoseArray
 import numpy as np
 import pytest
@@ -25,7 +26,6 @@ from symlabel_ros import data
 from symlabel_ros.ros import bag, messages, replay
 from symlabel_ros.skeleton import JOINT_INDEX
 
-DOMAIN_ID = 61
 
 
 class FakeClock:
@@ -133,7 +133,7 @@ def test_bag_stream_is_restamped_as_if_recorded_now(tmp_path):
 
 def test_replay_over_dds_paced_and_stamped(clip):
     skeletons, clocks = [], []
-    with ros_context(DOMAIN_ID) as context:
+    with ros_context(domain()) as context:
         node = rclpy.create_node('replay_probe', context=context)
         node.create_subscription(PoseArray, 'skeletons',
                                  lambda m: skeletons.append((time.monotonic(), m)),
@@ -145,7 +145,7 @@ def test_replay_over_dds_paced_and_stamped(clip):
             [sys.executable, '-m', 'symlabel_ros.ros.replay', '--format', 'pose_array',
              '--publish-rate', '30', '--rate', '2', '--clock', '--wait', '30',
              '--ros-args', '-p', 'frame_id:=map'],
-            env=ros_env(DOMAIN_ID), stderr=subprocess.PIPE, text=True)
+            env=ros_env(domain()), stderr=subprocess.PIPE, text=True)
         try:
             deadline = time.monotonic() + 60.0
             while process.poll() is None and time.monotonic() < deadline:

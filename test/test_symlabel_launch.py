@@ -35,7 +35,6 @@ import launch_testing.actions  # noqa: E402
 import launch_testing.asserts  # noqa: E402
 from launch_testing_ros import WaitForTopics  # noqa: E402
 
-DOMAIN_ID = '46'
 OUTPUTS = [
     ('/symlabel/forecast/points', PointCloud2),
     ('/symlabel/forecast/trajectory', MultiDOFJointTrajectory),
@@ -47,8 +46,9 @@ OUTPUTS = [
 
 @pytest.mark.launch_test
 def generate_test_description():
-    # The launched processes and WaitForTopics below inherit this process's environment.
-    os.environ.update(ROS_DOMAIN_ID=DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    # The launched processes and WaitForTopics below inherit this process's environment:
+    # the caller's ROS_DOMAIN_ID (under pytest, the run's own: test/domains.py).
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     launch_file = Path(get_package_share_directory('symlabel_ros'), 'launch',
                        'symlabel.launch.py')
     return LaunchDescription([
