@@ -56,7 +56,7 @@ $(STAMP): $(INSTALL_INPUTS)
 ifneq ($(ROS2_WHEEL_FILES),)
 	@echo "installing launch, launch_testing and the ros2 CLI from $(ROS2_WHEELS)"
 	$(PIP) install -q --no-deps $(ROS2_WHEELS)/*.whl 2>&1 | $(ROS2_FILTER)
-	$(PIP) install -q $(ROS2_WHEEL_DEPS) 2>&1 | $(PIP_FILTER)
+	$(PIP) install -q $(ROS2_WHEEL_DEPS) 2>&1 | $(ROS2_FILTER)
 else
 	@echo "note: no $(ROS2_WHEELS): the venv gets no ros2 CLI, launch or launch_testing" \
 		"(a ROS 2 installation provides them; see README, Quick start)"
