@@ -6,12 +6,14 @@ The benchmark runs and writes its reports; the optimised forecast is the same fu
 The benchmark runs on tiny settings (no timing is asserted: the machine is shared). Both
 inference engines (numpy, the default on the CPU, with its GRU loops compiled or in numpy,
 and torch) must compute what the eager reference path computes, on real CMU windows, to
-well under a millimetre.
+float32 rounding (float32.py: a tolerance of the CPU's arithmetic, not of one machine's
+BLAS kernels), well under a millimetre.
 """
 
 import json
 
 from domains import domain
+import float32
 import numpy as np
 import pytest
 import torch
@@ -21,7 +23,8 @@ from symlabel_ros.labels import LabelScheme
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 
-TOLERANCE_M = 1e-5
+# Where the benchmark's walkers are, at most (m): the scale of its rounding.
+BENCH_MAGNITUDE_M = 10.0
 
 
 @pytest.fixture(scope='module')
@@ -77,11 +80,15 @@ def test_optimised_forecast_is_the_reference_function(windows, predictors, name,
             continue
         after = predictor.forecast(batch, horizon, warmup)
         before = reference.forecast(batch, horizon, warmup)
-        assert np.abs(after.poses - before.poses).max() < TOLERANCE_M
-        np.testing.assert_array_equal(after.labels, before.labels)
-        np.testing.assert_array_equal(after.observed_labels, before.observed_labels)
-        # float32 rounding of a different order of operations, over up to 200 steps
-        np.testing.assert_allclose(after.label_probs, before.label_probs, atol=2e-5)
+        # The recurrences run over the observed frames, then the forecast ones.
+        steps = predictor.history_frames + horizon
+        metres = max(1.0, float(np.abs(before.poses).max()))
+        float32.assert_close(after.poses, before.poses, float32.tolerance(metres, steps),
+                             f'poses (m) of {len(batch)} windows')
+        float32.assert_equal(after.labels, before.labels, 'future labels')
+        float32.assert_equal(after.observed_labels, before.observed_labels, 'observed labels')
+        float32.assert_close(after.label_probs, before.label_probs,
+                             float32.tolerance(1.0, steps), 'label probabilities')
 
 
 def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_path):
@@ -99,8 +106,11 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
         for p in ('before', 'torch', 'numpy', 'after')
         for n in (1, 2)}
     assert all(r['n'] == (3 if r['path'] in ('after', 'numpy') else 2) for r in rows)
-    for entry in results['predictor']['same_function'].values():
-        assert entry['max_abs_pose_difference_m'] < TOLERANCE_M and entry['labels_equal']
+    limit = float32.tolerance(BENCH_MAGNITUDE_M, 50 + 50)  # history and 1 s of frames
+    for model, entry in results['predictor']['same_function'].items():
+        difference = entry['max_abs_pose_difference_m']
+        assert difference <= limit, f'{model}: {difference:.4g} m > tolerance {limit:.4g} m'
+        assert entry['labels_equal'], model
     accuracy = results['accuracy']['report']
     assert 'zero_velocity' in accuracy['methods']
     assert len(accuracy['methods']['zero_velocity']['world']) == len(accuracy['horizons_ms'])
@@ -117,8 +127,11 @@ def test_benchmark_node_run_writes_figures(cmu_root, tmp_path):
     assert rc == 0
     (run,) = json.loads(out_json.read_text())['node']['runs']
     assert run['persons'] == 2 and run['inputs_published'] == 150
-    for key in ('forecasts_per_s', 'skipped_forecasts', 'node_cpu_percent', 'node_rss_mb',
+    assert run['forecast_messages'] > 0, run
+    for key in ('forecasts_per_s', 'node_cpu_percent', 'node_rss_mb',
                 'latency_to_publication'):
         assert key in run, run
-    assert run['forecast_messages'] > 0
+    # From the node's 1 Hz diagnostics: a stalled machine may send none in 3 s.
+    if 'diagnostics_last' in run:
+        assert run['skipped_forecasts'] >= 0, run
     assert '## Node end to end' in out_md.read_text()
