@@ -2,8 +2,6 @@
 # SPDX-License-Identifier: Apache-2.0
 """Kinematic, unsupervised and per-file labels: rules on real CMU clips and synthetic motion."""
 
-import time
-
 import numpy as np
 import pytest
 
@@ -141,13 +139,11 @@ def test_labels_depend_on_a_bounded_window(by_folder):
         assert part[radius] == full[centre], centre
 
 
-def test_fast_and_deterministic(by_folder):
+def test_deterministic_on_10000_frames(by_folder):
+    # Its speed is make bench's business: a loaded test machine must not fail this.
     joints = np.concatenate([s.joints for seqs in by_folder.values() for s in seqs])[:10000]
     assert len(joints) == 10000
-    start = time.perf_counter()
     first = lb.kinematic_labels(joints)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0
     assert first.shape == (10000,) and first.dtype.kind == 'i'
     np.testing.assert_array_equal(lb.kinematic_labels(joints), first)
 

@@ -5,7 +5,8 @@ The node as a process, fed real CMU motion, checked through its topics and param
 
 Two runs, each on a DDS domain of its own (domains.py): two persons (walking, washing a
 window 2 m to the side) as Azure Kinect markers at 30 Hz, then one walking person as a
-PoseArray at 50 Hz and at 30 Hz. Each run is recorded once by a module fixture; the tests read the record.
+PoseArray at 50 Hz and at 30 Hz. Each run is recorded once by a module fixture; the tests
+read the record.
 """
 
 from pathlib import Path
@@ -53,6 +54,22 @@ def walking_direction(walk: np.ndarray) -> np.ndarray:
     step = walk[-1, 0] - walk[0, 0]
     step[2] = 0.0
     return step / np.linalg.norm(step)
+
+
+def assert_forecast_every(stamps: np.ndarray, period: float, input_rate: float):
+    """
+    Forecasts come ``period`` s of input apart, by stamp, wherever the node kept up.
+
+    A loaded machine can make the node skip forecasts (it forecasts the newest input
+    first): then they are a whole number of periods apart. Each is stamped with an input's
+    stamp, so within one input interval of that grid. Nothing here reads the wall clock.
+    """
+    intervals = np.diff(stamps)
+    periods = np.round(intervals / period)
+    off_grid = float(np.abs(intervals - periods * period).max())
+    assert periods.min() >= 1, f'forecasts {intervals.min():.3f} s apart, period {period} s'
+    assert off_grid <= 1.0 / input_rate + 1e-6, f'{off_grid:.3f} s off the {period} s grid'
+    assert (periods == 1).any(), f'no two forecasts one period apart: {intervals.round(3)}'
 
 
 def stamps_of(clouds, person: int) -> np.ndarray:
@@ -113,11 +130,9 @@ def test_forecasts_come_for_every_person_at_the_expected_rate(k4a_run):
     for person in (1, 2):
         stamps = stamps_of(clouds, person)
         assert len(stamps) >= 3, k4a_run.log
-        intervals = np.diff(stamps)
-        rate = 1.0 / np.median(intervals)
-        print(f'k4a person {person}: {len(stamps)} forecasts, {rate:.2f} Hz by stamp')
-        assert 1.5 <= rate <= 2.5
-        assert np.all(intervals > 0)
+        print(f'k4a person {person}: {len(stamps)} forecasts, '
+              f'{1.0 / np.median(np.diff(stamps)):.2f} Hz by stamp')
+        assert_forecast_every(stamps, 25 * DT, k4a_run.rate)
 
 
 def test_point_cloud_layout_persons_and_times(k4a_run):
@@ -289,10 +304,10 @@ def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last,
               if first <= messages.stamp_seconds(c.header.stamp) - STAMP0 <= last]
     stamps = stamps_of(clouds, 0)
     # predict_every 10: 5 forecasts a second whatever the input rate.
-    per_second = 1.0 / np.median(np.diff(stamps))
-    print(f'pose_array at {rate:.0f} Hz: {len(stamps)} forecasts, {per_second:.2f} Hz')
     assert len(stamps) >= 4, pose_array_run.log
-    assert 4.0 <= per_second <= 6.0  # predict_every 10 of 50 Hz frames: 5 Hz
+    print(f'pose_array at {rate:.0f} Hz: {len(stamps)} forecasts, '
+          f'{1.0 / np.median(np.diff(stamps)):.2f} Hz by stamp')
+    assert_forecast_every(stamps, 10 * DT, rate)
     for cloud in clouds:
         points = messages.cloud_array(cloud)
         assert set(points['person']) == {0}

@@ -27,7 +27,6 @@ from symlabel_ros.ros import bag, messages, replay
 from symlabel_ros.skeleton import JOINT_INDEX
 
 
-
 class FakeClock:
     """A monotonic clock whose sleeps overshoot by a fixed amount, as real ones do."""
 
@@ -86,8 +85,9 @@ def test_pacer_on_the_real_clock():
         pacer.wait(t)
         woke.append(time.monotonic())
     late = np.array(woke) - pacer.deadline(times)
-    assert (late >= -1e-4).all()
-    assert np.median(late) < 0.005 and late[-1] < 0.03
+    # Never early. How late is the machine's load (the fake clock above checks that
+    # lateness never adds up); speed belongs to make bench.
+    assert late.min() >= -1e-4, f'woke {-late.min() * 1000:.2f} ms before a deadline'
 
 
 def test_clip_stream_persons_rate_and_messages(clip):
