@@ -6,12 +6,13 @@ The demo (``symlabel_demo``, ``make demo``): the real node on a replayed real cl
 It starts ``symlabel_node`` with the bundled weights as a separate process, replays the
 bundled CMU clip as two Azure Kinect bodies at 30 Hz over DDS, listens to what the node
 publishes, and prints a summary: inputs, forecasts and their rate, end-to-end latency,
-labels, and the error of each forecast against what the person then did. It also draws
-observed, forecast and true future skeletons to a PNG.
+labels, and the error of each forecast against what the person then did (also as
+summary.json). It also draws observed, forecast and true future skeletons to a PNG.
 """
 
 import argparse
 from dataclasses import dataclass, field
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -177,29 +178,43 @@ def draw(path: Path, received: Received, stream: ClipStream, start_wall: float) 
     pyplot.close(figure)
 
 
-def summary(received: Received, published: int, seconds: float, errors) -> str:
-    """Compose the printed summary of the demo."""
+def figures(received: Received, published: int, seconds: float, errors) -> Dict:
+    """Collect what the demo measured, for summary.json and the printed summary."""
     latencies = np.array([lat for _, _, lat in received.forecasts]) * 1000
     latencies = latencies[np.isfinite(latencies)]
     persons = {int(p) for _, points, _ in received.forecasts for p in np.unique(points['person'])}
     seen = sorted({line.split(':', 1)[1].split(' -> ')[0].strip()
                    for line in received.labels if ':' in line})
-    lines = [
-        f'inputs published:     {published} MarkerArray messages ({PERSONS} bodies, '
-        f'{PUBLISH_RATE_HZ:.0f} Hz, {seconds:.1f} s)',
-        f'forecasts received:   {len(received.forecasts)} point clouds for persons '
-        f'{sorted(persons)}, {len(received.forecasts) / seconds:.1f} per second',
-    ]
+    out = {'inputs_published': published, 'bodies': PERSONS, 'rate_hz': PUBLISH_RATE_HZ,
+           'seconds': round(seconds, 2), 'forecasts_received': len(received.forecasts),
+           'persons_forecast': sorted(persons), 'labels_seen': seen,
+           'mpjpe_mm': {str(h): {'mean': round(float(np.mean(v)), 1), 'forecasts': len(v)}
+                        for h, v in errors.items() if v}}
     if len(latencies):
-        lines.append(f'end-to-end latency:   median {np.median(latencies):.1f} ms, '
-                     f'p99 {np.percentile(latencies, 99):.1f} ms (input publish to '
+        out['latency_ms'] = {'median': round(float(np.median(latencies)), 1),
+                             'p99': round(float(np.percentile(latencies, 99)), 1)}
+    return out
+
+
+def summary(measured: Dict) -> str:
+    """Compose the printed summary of the demo."""
+    seconds = measured['seconds']
+    lines = [
+        f'inputs published:     {measured["inputs_published"]} MarkerArray messages '
+        f'({measured["bodies"]} bodies, {measured["rate_hz"]:.0f} Hz, {seconds:.1f} s)',
+        f'forecasts received:   {measured["forecasts_received"]} point clouds for persons '
+        f'{measured["persons_forecast"]}, '
+        f'{measured["forecasts_received"] / seconds:.1f} per second',
+    ]
+    if 'latency_ms' in measured:
+        lines.append(f'end-to-end latency:   median {measured["latency_ms"]["median"]:.1f} ms, '
+                     f'p99 {measured["latency_ms"]["p99"]:.1f} ms (input publish to '
                      'forecast receipt)')
-    lines.append(f'labels seen:          {", ".join(seen) or "none"}')
+    lines.append(f'labels seen:          {", ".join(measured["labels_seen"]) or "none"}')
     lines.append('forecast error (MPJPE against what the person then did, world frame):')
-    for horizon, values in errors.items():
-        if values:
-            lines.append(f'  {horizon:5d} ms: {np.mean(values):6.1f} mm over {len(values)} '
-                         'forecasts')
+    for horizon, error in measured['mpjpe_mm'].items():
+        lines.append(f'  {int(horizon):5d} ms: {error["mean"]:6.1f} mm over '
+                     f'{error["forecasts"]} forecasts')
     return '\n'.join(lines)
 
 
@@ -225,11 +240,14 @@ def run(output: Path) -> int:
             print(f'no forecast arrived; node log:\n{(output / "node.log").read_text()}')
             return 1
         errors = forecast_errors(client.received, stream, start_wall)
-        print(summary(client.received, published, float(stream.times[-1]), errors))
+        measured = figures(client.received, published, float(stream.times[-1]), errors)
+        (output / 'summary.json').write_text(json.dumps(measured, indent=2) + '\n')
+        print(summary(measured))
         picture = output / 'demo.png'
         draw(picture, client.received, stream, start_wall)
         print(f'picture of observed, forecast and true future skeletons: {picture.resolve()}')
-        print(f'node log: {(output / "node.log").resolve()}')
+        print(f'node log: {(output / "node.log").resolve()}; figures: '
+              f'{(output / "summary.json").resolve()}')
         return 0
     finally:
         client.close()
