@@ -45,7 +45,7 @@ def claim_block() -> int:
 
 
 def domain(k: int = 0) -> int:
-    """The k-th DDS domain id of this run's block."""
+    """Return the k-th DDS domain id of this run's block."""
     if not 0 <= k < BLOCK:
         raise ValueError(f'a run has {BLOCK} domains, not {k + 1}')
     return int(os.environ['ROS_DOMAIN_ID']) + k
