@@ -1,7 +1,8 @@
 # Defaults of the symlabel node (ros2 launch symlabel_ros symlabel.launch.py config:=...).
 # history and label_names are read-only and come from the model file; warmup defaults to
 # the model's own value (set it here to override: 0 .. history - 1 frames).
-/symlabel:
+# /** applies them whatever the node's name or namespace (a remapped __node or __ns).
+/**:
   ros__parameters:
     input_format: k4a_markers      # k4a_markers (Azure Kinect / Orbbec) or pose_array
     joint_names: [pelvis, r_hip, r_knee, r_ankle, l_hip, l_knee, l_ankle, spine, thorax,

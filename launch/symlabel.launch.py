@@ -6,15 +6,16 @@ Launch the symlabel node with its parameter file, and RViz2 on request.
   ros2 launch symlabel_ros symlabel.launch.py skeletons:=/body_tracking_data rviz:=true
 
 An empty input_format, horizon or warmup keeps the value of the config file (warmup:
-else the model's own default).
+else the model's own default). rviz:=true where RViz2 is not installed is refused before
+anything starts, so no node is left running without it.
 """
 
 import os
 
-from ament_index_python.packages import get_package_share_directory
+from ament_index_python.packages import (
+    get_package_prefix, get_package_share_directory, PackageNotFoundError)
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
-from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
@@ -54,17 +55,27 @@ def _overrides(context) -> dict:
     return overrides
 
 
+def _require_rviz2():
+    try:
+        get_package_prefix('rviz2')
+    except PackageNotFoundError:
+        raise RuntimeError('rviz:=true, but RViz2 is not installed (apt install '
+                           'ros-<distro>-rviz2, or leave rviz:=false): nothing started') from None
+
+
 def _nodes(context, share: str):
     overrides = _overrides(context)
-    return [
+    nodes = [
         Node(package=PACKAGE, executable='symlabel_node', name='symlabel', output='screen',
              parameters=[LaunchConfiguration('config'), overrides],
              remappings=[('skeletons', LaunchConfiguration('skeletons'))]),
-        Node(package='rviz2', executable='rviz2', name='rviz2', output='screen',
-             arguments=['-d', os.path.join(share, 'config', 'symlabel.rviz')],
-             parameters=[{'use_sim_time': overrides['use_sim_time']}],
-             condition=IfCondition(LaunchConfiguration('rviz'))),
     ]
+    if LaunchConfiguration('rviz').perform(context).lower() in ('true', '1'):
+        _require_rviz2()  # before any node starts: a failed RViz would orphan the node
+        nodes.append(Node(package='rviz2', executable='rviz2', name='rviz2', output='screen',
+                          arguments=['-d', os.path.join(share, 'config', 'symlabel.rviz')],
+                          parameters=[{'use_sim_time': overrides['use_sim_time']}]))
+    return nodes
 
 
 def generate_launch_description():
