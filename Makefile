@@ -89,8 +89,10 @@ lint: venv
 demo: venv
 	$(ROS_ENV) $(BIN)/symlabel_demo
 
+# The tracked report; a plain symlabel_bench writes bench_output/ instead.
 bench: venv
-	$(ROS_ENV) $(BIN)/symlabel_bench
+	$(ROS_ENV) $(BIN)/symlabel_bench --json results/benchmark.json \
+		--markdown results/benchmark.md
 
 # The bundled model and its ablation without labels, side by side (one core each).
 train: venv
@@ -107,11 +109,14 @@ eval: venv
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
 		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
 		--json results/eval_long.json --markdown results/eval_long.md
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol robust \
+		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--json results/eval_robust.json --markdown results/eval_robust.md
 
 model-card: venv
 	$(ROS_ENV) $(BIN)/python -m symlabel_ros.model_card --data $(DATA) \
 		--eval-json results/eval.json --long-json results/eval_long.json \
-		--output symlabel_ros/models/MODEL_CARD.md
+		--robust-json results/eval_robust.json --output symlabel_ros/models/MODEL_CARD.md
 
 # Generated files; the venv stays (see distclean).
 clean:

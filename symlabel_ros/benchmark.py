@@ -21,7 +21,8 @@ Three sections, each optional (``--sections``):
   world and local) through the optimised Predictor and through the reference path,
   so that a speed-up never hides a loss.
 
-Results go to a JSON file and a markdown page (default ``results/benchmark.*``). Only
+Results go to a JSON file and a markdown page (default ``bench_output/benchmark.*``;
+``make bench`` writes the tracked ``results/benchmark.*``). Only
 the node section talks ROS; it imports rclpy when it runs, so the rest of the module
 stays ROS-free.
 """
@@ -51,7 +52,8 @@ from symlabel_ros.predictor import BUNDLED_MODEL, Predictor, save_model
 from symlabel_ros.resample import RATE_HZ
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_mocap'
-RESULTS = Path('results')
+# Not results/: that is the tracked report, which make bench rewrites on purpose.
+OUTPUT = Path('bench_output')
 SECTIONS = ('predictor', 'node', 'accuracy')
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
                'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
@@ -732,13 +734,13 @@ def _numbers(text: str, kind=int) -> List:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog='symlabel_bench',
+        prog='symlabel_bench', formatter_class=argparse.ArgumentDefaultsHelpFormatter,
         description='Latency, throughput and memory of the forecaster and the node, '
                     'beside its accuracy.')
     parser.add_argument('--sections', default=','.join(SECTIONS),
                         help=f'comma-separated subset of {",".join(SECTIONS)}')
     parser.add_argument('--data', default=str(DEFAULT_DATA), help='CMU-Mocap folder')
-    parser.add_argument('--model', default=None, help='model file (default: bundled)')
+    parser.add_argument('--model', default=None, help='model file; None: the bundled weights')
     parser.add_argument('--models', default='default,paper,small',
                         help='predictor section: default (the model file), paper '
                              '(paper-sized network) and small (half widths), the last two '
@@ -756,17 +758,19 @@ def _parser() -> argparse.ArgumentParser:
                         help='node section: seconds of 50 Hz input per person count')
     parser.add_argument('--domain-id', type=int,
                         default=int(os.environ.get('ROS_DOMAIN_ID', '87') or 87),
-                        help='DDS domain of the node run')
+                        help='DDS domain of the node run (ROS_DOMAIN_ID, else 87)')
     parser.add_argument('--node-threads', default='default',
                         help='OMP_NUM_THREADS of the node process, one run each: a number '
                              'or default (unset); the inference process sets its own BLAS '
                              'threads from the node parameter threads')
     parser.add_argument('--eval-stride', type=int, default=None,
-                        help='accuracy section: window stride (default: 10)')
+                        help='accuracy section: window stride; None: 10')
     parser.add_argument('--eval-json', default=None,
                         help='accuracy section: read this symlabel_eval JSON instead')
-    parser.add_argument('--json', default=str(RESULTS / 'benchmark.json'))
-    parser.add_argument('--markdown', default=str(RESULTS / 'benchmark.md'))
+    parser.add_argument('--json', default=str(OUTPUT / 'benchmark.json'),
+                        help='results file (make bench: results/benchmark.json)')
+    parser.add_argument('--markdown', default=str(OUTPUT / 'benchmark.md'),
+                        help='report (make bench: results/benchmark.md)')
     parser.add_argument('--note', default='', help='a line to put on top of the report')
     return parser
 

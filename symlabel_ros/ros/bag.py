@@ -341,29 +341,38 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
 
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog='symlabel_bag',
-                                     description=__doc__.strip().split('\n\n')[0])
+                                     description=__doc__.strip().split('\n\n')[0],
+                                     epilog='symlabel_bag make --help, symlabel_bag analyze '
+                                            '--help: the options of each. Neither needs a '
+                                            'running node.')
     commands = parser.add_subparsers(dest='command', required=True)
     maker = commands.add_parser('make', help='write a rosbag2 from a dataset clip')
     maker.add_argument('clip', help='CMU expmap .txt (e.g. the bundled '
                                     'symlabel_ros/data/walking_1.txt)')
     maker.add_argument('--output', required=True, help='bag to write (must not exist)')
-    maker.add_argument('--format', choices=sorted(FORMATS), default='k4a_markers')
-    maker.add_argument('--persons', type=int, default=1)
-    maker.add_argument('--storage', choices=sorted(STORAGES), default='mcap')
+    maker.add_argument('--format', choices=sorted(FORMATS), default='k4a_markers',
+                       help='message layout (default: k4a_markers)')
+    maker.add_argument('--persons', type=int, default=1,
+                       help='copies of the clip, 1.5 m apart (default: 1)')
+    maker.add_argument('--storage', choices=sorted(STORAGES), default='mcap',
+                       help='bag storage (default: mcap)')
     maker.add_argument('--rate', type=float, help='resample to this many Hz '
                                                   "(default: the clip's own rate)")
-    maker.add_argument('--topic', default='/skeletons')
+    maker.add_argument('--topic', default='/skeletons', help='(default: /skeletons)')
     analyzer = commands.add_parser('analyze', help='forecast a bag and report')
-    analyzer.add_argument('bag')
+    analyzer.add_argument('bag', help='rosbag2 folder, .mcap or .db3')
     analyzer.add_argument('--topic', help='skeleton topic (default: the only one)')
     analyzer.add_argument('--input-format', choices=sorted(FORMATS),
                           help="default: from the topic's message type")
-    analyzer.add_argument('--output', required=True, metavar='DIR')
+    analyzer.add_argument('--output', required=True, metavar='DIR',
+                          help='folder for forecast.bag, report.md, report.json, plots')
     analyzer.add_argument('--stride', type=int, default=1,
-                          help='forecast every n-th 50 Hz frame (predict_every)')
-    analyzer.add_argument('--horizon', type=float, default=1.0, help='s (0.1-4.0)')
+                          help='forecast every n-th 50 Hz frame (predict_every; default: 1)')
+    analyzer.add_argument('--horizon', type=float, default=1.0,
+                          help='s forecast ahead, 0.1-4.0 (default: 1.0)')
     analyzer.add_argument('--model', help='model file (default: the bundled weights)')
-    analyzer.add_argument('--device', choices=('cpu', 'cuda'), default='cpu')
+    analyzer.add_argument('--device', choices=('cpu', 'cuda'), default='cpu',
+                          help='(default: cpu)')
     analyzer.add_argument('--force', action='store_true',
                           help='replace an earlier analysis in DIR')
     args = parser.parse_args(argv)

@@ -260,8 +260,12 @@ def run(output: Path) -> int:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description='Run the node on the bundled clip.')
-    parser.add_argument('--output', default='demo_output', help='folder for PNG and log')
+    parser = argparse.ArgumentParser(
+        prog='symlabel_demo', formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        description='Run the node on the bundled clip (it starts the node itself): '
+                    'summary, picture, node log.')
+    parser.add_argument('--output', default='demo_output',
+                        help='folder for demo.png, summary.json and node.log')
     return run(Path(parser.parse_args(argv).output))
 
 

@@ -15,6 +15,7 @@ is ready, which holds the GIL and slowed inference about four-fold.
 
 from collections import Counter, deque
 import sys
+import textwrap
 import threading
 import time
 
@@ -66,6 +67,29 @@ WARNINGS = {
     messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
     messages.MALFORMED_MESSAGE: 'dropped a message that is no well-formed MarkerArray',
 }
+
+
+# (name, default, description, range): read once at start-up, read-only afterwards.
+START_UP_PARAMETERS = (
+    ('input_format', 'k4a_markers', 'skeletons message: ' + ' or '.join(INPUT_FORMATS), None),
+    ('joint_names', list(JOINT_NAMES), 'pose_array: the joint of each pose (every canonical '
+     'joint once; other names are ignored)', None),
+    ('model_path', '', 'model file; empty: the bundled weights', None),
+    ('device', 'cpu', 'inference device: cpu or cuda', None),
+    ('engine', 'process', 'CPU inference: ' + ', '.join(ENGINES)
+     + " (process: numpy in a child process, free of the executor's GIL)", None),
+    ('threads', 1, 'CPU threads of inference (numpy BLAS and torch)', (1, 64)),
+    ('max_persons', 8, 'persons tracked at most', (1, 64)),
+    ('track_timeout', 1.0, 's a person may go unseen before it is dropped', (0.05, 60.0)),
+    ('max_gap', 0.25, 's between frames above which a history restarts', (0.02, 2.0)),
+)
+# Changeable at run time (ros2 param set); warmup too, whose default is the model's.
+RUN_TIME_PARAMETERS = (
+    ('horizon', 1.0, 's forecast ahead', (0.1, 4.0)),
+    ('predict_every', 1, 'forecast every n-th new 50 Hz frame', (1, 50)),
+    ('publish_markers', True, 'publish RViz markers on ~/markers', None),
+)
+WARMUP_DESCRIPTION = 'frames f_G re-estimates before forecasting'
 
 
 class StartupError(RuntimeError):
@@ -120,23 +144,8 @@ class SymlabelNode(Node):
 
     def _declare_start_up_parameters(self):
         """Parameters read once at start-up (read-only afterwards)."""
-        self._declare('input_format', 'k4a_markers', 'skeletons message: '
-                      + ' or '.join(INPUT_FORMATS), read_only=True)
-        self._declare('joint_names', list(JOINT_NAMES), 'pose_array: the joint of each pose '
-                      '(every canonical joint once; other names are ignored)', read_only=True)
-        self._declare('model_path', '', 'model file; empty: the bundled weights',
-                      read_only=True)
-        self._declare('device', 'cpu', 'inference device: cpu or cuda', read_only=True)
-        self._declare('engine', 'process', 'CPU inference: ' + ', '.join(ENGINES)
-                      + " (process: numpy in a child process, free of the executor's GIL)",
-                      read_only=True)
-        self._declare('threads', 1, 'CPU threads of inference (numpy BLAS and torch)', True,
-                      (1, 64))
-        self._declare('max_persons', 8, 'persons tracked at most', True, (1, 64))
-        self._declare('track_timeout', 1.0, 's a person may go unseen before it is dropped',
-                      True, (0.05, 60.0))
-        self._declare('max_gap', 0.25, 's between frames above which a history restarts',
-                      True, (0.02, 2.0))
+        for name, default, description, span in START_UP_PARAMETERS:
+            self._declare(name, default, description, True, span)
 
     def _declare_model_parameters(self, predictor: Predictor):
         """Parameters the weights fix or bound; the run-time ones."""
@@ -145,11 +154,10 @@ class SymlabelNode(Node):
                       True, ignore_override=True)
         self._declare('label_names', list(predictor.label_names),
                       'label of each label id (from the weights)', True, ignore_override=True)
-        self._declare('horizon', 1.0, 's forecast ahead', span=(0.1, 4.0))
-        self._declare('warmup', predictor.default_warmup,
-                      'frames f_G re-estimates before forecasting', span=(0, history - 1))
-        self._declare('predict_every', 1, 'forecast every n-th new 50 Hz frame', span=(1, 50))
-        self._declare('publish_markers', True, 'publish RViz markers on ~/markers')
+        self._declare('warmup', predictor.default_warmup, WARMUP_DESCRIPTION,
+                      span=(0, history - 1))
+        for name, default, description, span in RUN_TIME_PARAMETERS:
+            self._declare(name, default, description, span=span)
 
     def _declare(self, name, default, description, read_only=False, span=None,
                  ignore_override=False):
@@ -389,8 +397,40 @@ class SymlabelNode(Node):
         return values, DiagnosticStatus.OK, f'tracking {len(self._tracks)} persons'
 
 
+def usage() -> str:
+    """Return the node's --help: its topics and every parameter with default and range."""
+    def row(name, default, description, span):
+        bounds = f'; range {span[0]} - {span[1]}' if span else ''
+        shown = {'joint_names': 'the canonical 17', 'warmup': "the model's"}.get(
+            name, repr(default))
+        return textwrap.fill(f'{name:17s} {description} (default {shown}{bounds})', 88,
+                             initial_indent='  ', subsequent_indent=' ' * 20)
+    return '\n'.join([
+        'usage: symlabel_node [--ros-args [-p NAME:=VALUE] [--params-file FILE] '
+        '[-r skeletons:=TOPIC]]',
+        '       ros2 run symlabel_ros symlabel_node --ros-args ...',
+        '       ros2 launch symlabel_ros symlabel.launch.py (config/symlabel.yaml)',
+        '',
+        'Forecasts the poses and action labels of every tracked person. In: skeletons',
+        '(k4a MarkerArray or PoseArray). Out: ~/forecast/points, ~/forecast/trajectory,',
+        '~/labels, ~/markers, /diagnostics.',
+        '',
+        'start-up parameters:',
+        *(row(*entry) for entry in START_UP_PARAMETERS),
+        'run-time parameters (ros2 param set /symlabel NAME VALUE):',
+        *(row(*entry) for entry in RUN_TIME_PARAMETERS),
+        row('warmup', None, WARMUP_DESCRIPTION, (0, 'history - 1')),
+        'read-only, from the weights: history, label_names.',
+    ])
+
+
 def main(args=None) -> int:
     """Run the node until shutdown; 1 when it cannot start (model, parameters)."""
+    argv = sys.argv if args is None else args
+    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    if '-h' in own or '--help' in own:
+        print(usage())
+        return 0
     rclpy.init(args=args)
     try:
         node = SymlabelNode()

@@ -308,8 +308,13 @@ def play(node: Replay, source, rate: float, loop: bool) -> int:
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='symlabel_replay', description=__doc__.strip().split('\n\n')[0],
-        epilog='ROS arguments go after --ros-args: -r skeletons:=/body_tracking_data '
-               '(topic), -p frame_id:=map.')
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog='It publishes on skeletons for a running node (symlabel_node, or ros2 launch\n'
+               'symlabel_ros symlabel.launch.py): start that first, or give --wait.\n'
+               'ROS arguments go after --ros-args: -r skeletons:=/body_tracking_data '
+               "(topic),\n-p frame_id:=map (a clip's frame, default: world).\n"
+               'Unlike ros2 bag play --clock, every stamp and /clock start at now (the\n'
+               'recording shifted as a whole), so the node needs no use_sim_time.')
     parser.add_argument('source', nargs='?', default=str(data.DEMO_CLIP),
                         help='CMU expmap .txt clip or rosbag2 (default: the bundled clip)')
     parser.add_argument('--format', choices=sorted(FORMATS), default='k4a_markers',
@@ -321,12 +326,13 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument('--publish-rate', type=float,
                         help='resample a clip to this many Hz (default: its own rate)')
     parser.add_argument('--persons', type=int, default=1,
-                        help=f'copies of a clip, {PERSON_SPACING_M} m apart in y')
+                        help=f'copies of a clip, {PERSON_SPACING_M} m apart in y (default: 1)')
     parser.add_argument('--loop', action='store_true', help='start over at the end')
     parser.add_argument('--clock', action='store_true',
-                        help='also publish /clock (for use_sim_time)')
+                        help='also publish /clock with the (shifted) stamps')
     parser.add_argument('--wait', type=float, default=0.0, metavar='S',
-                        help='wait up to S seconds for a subscriber before starting')
+                        help='wait up to S seconds for a subscriber before starting '
+                             '(default: 0, start at once)')
     args = parser.parse_args(argv)
     if persons_refusal(args.format, args.persons):
         parser.error(persons_refusal(args.format, args.persons))
