@@ -32,7 +32,9 @@ setup(
     maintainer_email='maintainers@symlabel-ros.invalid',
     description='Human motion forecasting with symbolic labels for ROS 2.',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    # The ament_python template's: colcon test runs pytest when the test extra names it
+    # (setuptools ignores tests_require now, and colcon then falls back to unittest).
+    extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'symlabel_node = symlabel_ros.ros.node:main',
