@@ -45,7 +45,7 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test demo bench train eval model-card lint clean distclean
+.PHONY: venv test colcon-test demo bench train eval model-card lint clean distclean
 
 venv: $(STAMP)
 
@@ -81,6 +81,29 @@ endif
 
 test: venv
 	$(ROS_ENV) $(BIN)/python -m pytest test -q
+
+# colcon build and colcon test as in a ROS 2 workspace (.colcon/ws, this repository linked
+# into its src/), with colcon from PyPI in a venv of its own that sees .venv's packages:
+# the suite runs from the colcon install, and colcon test-result counts it. (A hidden
+# folder: the linters and the copyright test skip it.)
+COLCON_VENV := .colcon/venv
+COLCON_WS := .colcon/ws
+COLCON := $(abspath $(COLCON_VENV))/bin/colcon
+
+$(COLCON): | $(STAMP)
+	$(BIN)/python -m venv $(COLCON_VENV)
+	$(BIN)/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])' \
+		> "$$($(COLCON_VENV)/bin/python -c 'import sysconfig; \
+		print(sysconfig.get_paths()["purelib"])')/symlabel_dev_venv.pth"
+	$(COLCON_VENV)/bin/pip --disable-pip-version-check install -q \
+		colcon-common-extensions 2>&1 | $(PIP_FILTER)
+
+colcon-test: venv $(COLCON)
+	rm -rf $(COLCON_WS) && mkdir -p $(COLCON_WS)/src
+	ln -s $(CURDIR) $(COLCON_WS)/src/symlabel_ros
+	cd $(COLCON_WS) && $(ROS_ENV) $(COLCON) build --packages-select symlabel_ros
+	cd $(COLCON_WS) && $(ROS_ENV) $(COLCON) test --packages-select symlabel_ros \
+		--event-handlers console_cohesion+ && $(COLCON) test-result --verbose
 
 lint: venv
 	$(ROS_ENV) $(BIN)/python -m pytest -q test/test_flake8.py test/test_pep257.py \
@@ -120,7 +143,7 @@ model-card: venv
 
 # Generated files; the venv stays (see distclean).
 clean:
-	rm -rf build install log .pytest_cache *.egg-info
+	rm -rf build install log .pytest_cache *.egg-info .colcon
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean
