@@ -35,6 +35,7 @@ from visualization_msgs.msg import MarkerArray
 from symlabel_ros import data, report
 from symlabel_ros.mocap import DataFileError
 from symlabel_ros.predictor import ModelFileError, Predictor
+from symlabel_ros.progress import Progress
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
@@ -152,11 +153,13 @@ class Tracked:
     problems: Counter   # what the node would count: dropped, filled, reset inputs
 
 
-def track(observations, tracks: PersonTracks) -> Tracked:
+def track(observations, tracks: PersonTracks, progress: Progress = None) -> Tracked:
     """Run the node's input handling (SymlabelNode._ingest) over every observation."""
     events, store, inputs, stamps, problems = [], FrameStore(), 0, [], Counter()
     for observation in observations:
         inputs += 1
+        if progress:
+            progress.update(inputs)
         problems.update(observation.rejected)
         if observation.header is None:
             continue
@@ -178,6 +181,8 @@ def track(observations, tracks: PersonTracks) -> Tracked:
         if due.ids or vanished:
             events.append(Event(header, due.ids, keys, frames, due.times, due.observed,
                                 vanished))
+    if progress:
+        progress.close()
     return Tracked(events, store, inputs, min(stamps, default=0), max(stamps, default=0),
                    tracks.frame_id, problems)
 
@@ -226,24 +231,6 @@ def batches(events: Sequence[Event], size: int) -> Iterator[List[Event]]:
         yield batch
 
 
-class Progress:
-    """A one-line progress bar on stderr, when stderr is a terminal."""
-
-    def __init__(self, total: int, what: str):
-        self.total, self.what = total, what
-        self.start = self.shown = time.monotonic()
-        self.live = sys.stderr.isatty()
-
-    def update(self, done: int) -> None:
-        now = time.monotonic()
-        if self.live and (now - self.shown > 0.2 or done == self.total):
-            self.shown = now
-            share = done / max(self.total, 1)
-            bar = '#' * int(30 * share)
-            print(f'\r{self.what} [{bar:<30}] {done}/{self.total} {now - self.start:.0f} s',
-                  end='\n' if done == self.total else '', file=sys.stderr, flush=True)
-
-
 def predict(batch: List[Event], store: FrameStore, settings: Settings):
     """Histories [P, t, 17, 3] of the due persons of a batch and their Forecast."""
     history = settings.predictor.history_frames
@@ -258,7 +245,8 @@ def predict(batch: List[Event], store: FrameStore, settings: Settings):
 def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report.Collector:
     """Forecast every due state in batches; write the node's messages; collect errors."""
     collector = report.Collector()
-    progress = Progress(sum(len(e.ids) for e in tracked.events), 'forecasting')
+    progress = Progress(sum(len(e.ids) for e in tracked.events), 'forecasting',
+                        'forecasts')
     done = 0
     for batch in batches(tracked.events, BATCH_PERSONS):
         histories, forecast = predict(batch, tracked.store, settings)
@@ -304,7 +292,8 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
         fmt = next(f for f, cls in FORMATS.items() if MSG_TYPES[cls] == connection.msgtype)
         predictor = Predictor.load(model, device)
         tracks = PersonTracks(predictor.history_frames, predict_every=stride)
-        tracked = track(decode(reader, connection, fmt), tracks)
+        tracked = track(decode(reader, connection, fmt), tracks,
+                        Progress(connection.msgcount, 'reading', 'messages'))
     finally:
         reader.close()
     if not any(e.ids for e in tracked.events):

@@ -39,6 +39,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros import data, mocap
+from symlabel_ros.progress import Progress
 from symlabel_ros.resample import resample
 from symlabel_ros.ros import messages
 
@@ -296,12 +297,18 @@ def play(node: Replay, source, rate: float, loop: bool) -> int:
     """Publish every frame of a source at its deadline; return how many went out."""
     start_ns = time.time_ns()
     pacer = Pacer(rate)
+    # On a terminal: frames out, their rate and the time left (none when looping).
+    progress = Progress(None if loop else len(source.times), 'replaying', 'frames')
     count = 0
-    for tick in ticks(source.times, loop):
-        pacer.wait(tick.time)
-        stamp_ns = start_ns + int(round(tick.time * 1e9))
-        node.publish(stamp_ns, source.message(tick.index, stamp_ns, node.frame_id))
-        count += 1
+    try:
+        for tick in ticks(source.times, loop):
+            pacer.wait(tick.time)
+            stamp_ns = start_ns + int(round(tick.time * 1e9))
+            node.publish(stamp_ns, source.message(tick.index, stamp_ns, node.frame_id))
+            count += 1
+            progress.update(count)
+    finally:
+        progress.close()
     return count
 
 
