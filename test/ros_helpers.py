@@ -97,9 +97,12 @@ class NodeProcess:
         return self._text
 
     def stop(self, timeout: float = 15.0) -> int:
-        """SIGINT, as Ctrl-C or ros2 launch would; its exit code."""
+        """SIGINT twice, as Ctrl-C under ros2 launch sends it; the exit code."""
         if self.alive():
             self.process.send_signal(signal.SIGINT)
+            time.sleep(0.2)  # into the clean-up, as launch's forwarded signal comes
+            if self.alive():
+                self.process.send_signal(signal.SIGINT)
             try:
                 self.process.wait(timeout)
             except subprocess.TimeoutExpired:

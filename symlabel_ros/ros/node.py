@@ -14,6 +14,7 @@ is ready, which holds the GIL and slowed inference about four-fold.
 """
 
 from collections import Counter, deque
+import signal
 import sys
 import textwrap
 import threading
@@ -445,6 +446,10 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        # Ctrl-C under ros2 launch arrives twice (the terminal signals the process group,
+        # launch forwards another): the second must not cut the clean-up short and leave
+        # the inference process behind.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
