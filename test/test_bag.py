@@ -201,6 +201,18 @@ def test_analyze_two_k4a_persons_from_mcap_with_stride(tmp_path):
     assert len(pelvis) == 2 * 25
 
 
+def test_outputs_choose_the_forecast_bags_topics(walking_bag, tmp_path, capsys):
+    assert bag.main(['analyze', str(walking_bag), '--output', str(tmp_path / 'out'),
+                     '--stride', '10', '--outputs', 'points,labels']) == 0
+    topics, _ = read_back(tmp_path / 'out' / bag.FORECAST_BAG, dict(bag.OUTPUTS))
+    assert set(topics) == {f'{bag.NODE}/forecast/points', f'{bag.NODE}/labels'}
+    with pytest.raises(SystemExit) as refused:
+        bag.main(['analyze', str(walking_bag), '--output', str(tmp_path / 'x'),
+                  '--outputs', 'points,poses'])
+    err = capsys.readouterr().err
+    assert refused.value.code == 2 and '--outputs' in err and 'poses' in err
+
+
 def _truncated(tmp_path, storage):
     path = tmp_path / f'cut_{storage}'
     bag.make(data.DEMO_CLIP, path, 'pose_array', storage=storage, rate=50.0)

@@ -51,6 +51,10 @@ NODE = '/symlabel'
 OUTPUTS = {f'{NODE}/forecast/points': PointCloud2,
            f'{NODE}/forecast/trajectory': MultiDOFJointTrajectory,
            f'{NODE}/labels': String, f'{NODE}/markers': MarkerArray}
+# --outputs: the short names of the node's topics that forecast.bag gets (all by default;
+# the trajectory is the bulk of it, 50 poses of every joint per forecast).
+OUTPUT_NAMES = {'points': f'{NODE}/forecast/points', 'trajectory': f'{NODE}/forecast/trajectory',
+                'labels': f'{NODE}/labels', 'markers': f'{NODE}/markers'}
 FORECAST_BAG = 'forecast.bag'
 REPORT_FILES = ('report.json', 'report.md') + report.PLOTS
 BATCH_PERSONS = 256
@@ -195,6 +199,7 @@ class Settings:
 
     predictor: Predictor
     horizon_frames: int
+    topics: frozenset = frozenset(OUTPUTS)  # written to forecast.bag
 
     @property
     def horizon(self) -> float:
@@ -253,14 +258,15 @@ def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report
         row = 0
         for event in batch:
             ns = stamp_ns(event.header)
-            if event.vanished:
+            if event.vanished and f'{NODE}/markers' in settings.topics:
                 bag.write(f'{NODE}/markers', ns,
                           markers.deleted_markers(event.header, event.vanished))
             if not event.ids:
                 continue
             rows = slice(row, row + len(event.ids))
             for topic, msg in output_messages(event, forecast, settings, rows).items():
-                bag.write(topic, ns, msg)
+                if topic in settings.topics:
+                    bag.write(topic, ns, msg)
             truth = np.stack([tracked.store.window(key, last + 1, settings.horizon_frames)
                               for key, last in zip(event.keys, event.frames)])
             collector.add(np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9),
@@ -305,15 +311,16 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
 
 def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             horizon: float = 1.0, force: bool = False, model: str = None,
-            device: str = 'cpu') -> Dict:
+            device: str = 'cpu', outputs: Sequence[str] = tuple(OUTPUT_NAMES)) -> Dict:
     """Analyse a bag into output/; return the report's summary."""
     start = time.monotonic()
     predictor, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device, stride)
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
-        collector = forecast_all(tracked, Settings(predictor, int(round(horizon * RATE_HZ))),
-                                 writer)
+        settings = Settings(predictor, int(round(horizon * RATE_HZ)),
+                            frozenset(OUTPUT_NAMES[name] for name in outputs))
+        collector = forecast_all(tracked, settings, writer)
     wall = time.monotonic() - start
     forecasts = sum(len(e.ids) for e in tracked.events)
     info = {'bag': str(bag), 'topic': topic, 'input_format': fmt,
@@ -364,9 +371,19 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                           help='(default: cpu)')
     analyzer.add_argument('--force', action='store_true',
                           help='replace an earlier analysis in DIR')
+    analyzer.add_argument('--outputs', default=','.join(OUTPUT_NAMES),
+                          help='node topics forecast.bag gets, of '
+                               f'{",".join(OUTPUT_NAMES)} (default: all; points,labels,markers, without '
+                               'the trajectory, make it a third the size)')
     args = parser.parse_args(argv)
     if args.command == 'make' and persons_refusal(args.format, args.persons):
         parser.error(persons_refusal(args.format, args.persons))
+    if args.command == 'analyze':
+        args.outputs = [name.strip() for name in args.outputs.split(',') if name.strip()]
+        unknown = set(args.outputs) - set(OUTPUT_NAMES)
+        if unknown or not args.outputs:
+            parser.error(f'--outputs: names of {",".join(OUTPUT_NAMES)}, not '
+                         f'{",".join(sorted(unknown)) or "none"}')
     if args.command == 'analyze' and not (0.1 <= args.horizon <= 4.0
                                           and 1 <= args.stride <= args.horizon * RATE_HZ):
         parser.error('need 0.1 <= --horizon <= 4.0 and 1 <= --stride <= horizon * 50')
@@ -385,7 +402,7 @@ def main(argv: Sequence[str] = None) -> int:
         else:
             summary = analyze(args.bag, args.output, args.topic, args.input_format,
                               args.stride, args.horizon, args.force, args.model,
-                              args.device)
+                              args.device, args.outputs)
             print_summary(summary, args.output)
     except (BagError, ModelFileError, DataFileError, OSError) as error:
         print(f'symlabel_bag: {error}', file=sys.stderr)
