@@ -372,9 +372,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     analyzer.add_argument('--force', action='store_true',
                           help='replace an earlier analysis in DIR')
     analyzer.add_argument('--outputs', default=','.join(OUTPUT_NAMES),
-                          help='node topics forecast.bag gets, of '
-                               f'{",".join(OUTPUT_NAMES)} (default: all; points,labels,markers, without '
-                               'the trajectory, make it a third the size)')
+                          help=f'node topics forecast.bag gets, of {",".join(OUTPUT_NAMES)} '
+                               '(default: all; points,labels,markers, without the '
+                               'trajectory, make it a third the size)')
     args = parser.parse_args(argv)
     if args.command == 'make' and persons_refusal(args.format, args.persons):
         parser.error(persons_refusal(args.format, args.persons))
