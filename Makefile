@@ -83,27 +83,21 @@ test: venv
 	$(ROS_ENV) $(BIN)/python -m pytest test -q
 
 # colcon build and colcon test as in a ROS 2 workspace (.colcon/ws, this repository linked
-# into its src/), with colcon from PyPI in a venv of its own that sees .venv's packages:
-# the suite runs from the colcon install, and colcon test-result counts it. (A hidden
-# folder: the linters and the copyright test skip it.)
-COLCON_VENV := .colcon/venv
+# into its src/), with colcon from PyPI installed into .venv on first use (its interpreter
+# is the one whose packages and ROS libraries the build and the tests need): the suite
+# runs from the colcon install, and colcon test-result counts it. (A hidden folder: the
+# linters and the copyright test skip it.)
 COLCON_WS := .colcon/ws
-COLCON := $(abspath $(COLCON_VENV))/bin/colcon
 
-$(COLCON): | $(STAMP)
-	$(BIN)/python -m venv $(COLCON_VENV)
-	$(BIN)/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])' \
-		> "$$($(COLCON_VENV)/bin/python -c 'import sysconfig; \
-		print(sysconfig.get_paths()["purelib"])')/symlabel_dev_venv.pth"
-	$(COLCON_VENV)/bin/pip --disable-pip-version-check install -q \
-		colcon-common-extensions 2>&1 | $(PIP_FILTER)
-
-colcon-test: venv $(COLCON)
+colcon-test: venv
+	@$(BIN)/python -c 'import colcon_core' 2> /dev/null || { \
+		echo "installing colcon (colcon-common-extensions) into $(VENV)"; \
+		$(PIP) install -q colcon-common-extensions 2>&1 | $(PIP_FILTER); }
 	rm -rf $(COLCON_WS) && mkdir -p $(COLCON_WS)/src
 	ln -s $(CURDIR) $(COLCON_WS)/src/symlabel_ros
-	cd $(COLCON_WS) && $(ROS_ENV) $(COLCON) build --packages-select symlabel_ros
-	cd $(COLCON_WS) && $(ROS_ENV) $(COLCON) test --packages-select symlabel_ros \
-		--event-handlers console_cohesion+ && $(COLCON) test-result --verbose
+	cd $(COLCON_WS) && $(ROS_ENV) $(VENV_ABS)/bin/colcon build --packages-select symlabel_ros
+	cd $(COLCON_WS) && $(ROS_ENV) $(VENV_ABS)/bin/colcon test --packages-select symlabel_ros \
+		--event-handlers console_cohesion+ && $(VENV_ABS)/bin/colcon test-result --verbose
 
 lint: venv
 	$(ROS_ENV) $(BIN)/python -m pytest -q test/test_flake8.py test/test_pep257.py \
