@@ -31,6 +31,8 @@ WORST_COUNT = 3
 WORST_SEPARATION_S = 1.0
 WORST_BUCKET_S = WORST_SEPARATION_S / 2  # the worst forecast of each is kept in memory
 PLOTS = ('error_vs_horizon.png', 'labels_over_time.png', 'worst_forecasts.png')
+ERROR_FRAME = ("world: joint positions in the recording's frame, the person's own travel "
+               'included (not pelvis-relative)')
 _PELVIS = JOINT_INDEX['pelvis']
 
 
@@ -40,6 +42,7 @@ class Moment:
 
     person: int
     stamp: float
+    label: int              # current label id (last observed frame)
     error: float            # MPJPE over the whole horizon (m)
     observed: np.ndarray    # [17, 3] the last observed pose
     forecast: np.ndarray    # [H, 17, 3]
@@ -77,8 +80,8 @@ class Collector:
         self.rows.append((np.asarray(stamps, float), np.asarray(persons, int),
                           np.asarray(labels, int), errors))
         for i in np.flatnonzero(np.isfinite(errors).all(axis=1)):
-            moment = Moment(int(persons[i]), float(stamps[i]), float(errors[i].mean()),
-                            observed[i], forecast[i], truth[i])
+            moment = Moment(int(persons[i]), float(stamps[i]), int(labels[i]),
+                            float(errors[i].mean()), observed[i], forecast[i], truth[i])
             key = (moment.person, int(np.floor(moment.stamp / WORST_BUCKET_S)))
             if key not in self.candidates or moment.error > self.candidates[key].error:
                 self.candidates[key] = moment
@@ -122,17 +125,32 @@ def horizon_table(errors: np.ndarray) -> List[Dict]:
     return rows
 
 
+def grouped_tables(analysis: Analysis, keys: np.ndarray, names) -> List[Dict]:
+    """Tabulate the horizons for every group of forecasts (a person, a current label)."""
+    return [{'group': names(key), 'forecasts': int((keys == key).sum()),
+             'mpjpe_mm': horizon_table(analysis.errors[keys == key])}
+            for key in np.unique(keys)]
+
+
 def label_timeline(analysis: Analysis) -> List[Dict]:
-    """Split each person's current label into runs: person, label, start, end (s)."""
+    """
+    Split each person's current label into runs: person, label, start, end (s).
+
+    A run ends where the next one starts (input stamps jitter around the forecast
+    step, so adding the step to the last stamp could overlap it); the last one a step
+    after its last forecast.
+    """
     runs = []
     for person in np.unique(analysis.persons):
         mine = np.flatnonzero(analysis.persons == person)
         mine = mine[np.argsort(analysis.stamps[mine])]
-        for chunk in np.split(mine, np.flatnonzero(np.diff(analysis.labels[mine])) + 1):
+        chunks = np.split(mine, np.flatnonzero(np.diff(analysis.labels[mine])) + 1)
+        for chunk, following in zip(chunks, chunks[1:] + [None]):
+            end = (analysis.stamps[following[0]] if following is not None
+                   else analysis.stamps[chunk[-1]] + analysis.step)
             runs.append({'person': int(person),
                          'label': analysis.label_names[analysis.labels[chunk[0]]],
-                         'start': float(analysis.stamps[chunk[0]]),
-                         'end': float(analysis.stamps[chunk[-1]] + analysis.step)})
+                         'start': float(analysis.stamps[chunk[0]]), 'end': float(end)})
     return runs
 
 
@@ -157,11 +175,16 @@ def summarize(analysis: Analysis) -> Dict:
         'forecasts': int(len(analysis.stamps)),
         'persons': sorted(int(p) for p in np.unique(analysis.persons)),
         'horizon_s': analysis.errors.shape[1] * DT,
+        'error_frame': ERROR_FRAME,
         'mpjpe_mm': horizon_table(analysis.errors),
+        'mpjpe_mm_by_person': grouped_tables(analysis, analysis.persons, int),
+        'mpjpe_mm_by_label': grouped_tables(analysis, analysis.labels,
+                                            lambda k: analysis.label_names[k]),
         'labels': {'names': list(analysis.label_names),
                    **label_statistics(analysis, timeline),
                    'timeline': timeline},
-        'worst': [{'person': m.person, 'stamp': m.stamp, 'mpjpe_mm': m.error * 1000.0}
+        'worst': [{'person': m.person, 'stamp': m.stamp,
+                   'label': analysis.label_names[m.label], 'mpjpe_mm': m.error * 1000.0}
                   for m in analysis.worst],
         'plots': list(PLOTS),
     }
@@ -175,7 +198,7 @@ def write_report(out_dir, analysis: Analysis) -> Dict:
     (out_dir / 'report.md').write_text(markdown(summary))
     plot_errors(out_dir / PLOTS[0], analysis.errors)
     plot_labels(out_dir / PLOTS[1], summary['labels'])
-    plot_worst(out_dir / PLOTS[2], analysis.worst)
+    plot_worst(out_dir / PLOTS[2], analysis.worst, analysis.label_names)
     return summary
 
 
@@ -193,9 +216,13 @@ def markdown(summary: Dict) -> str:
     lines += [f'- forecasts: {summary["forecasts"]} of persons {summary["persons"]}, '
               f'horizon {summary["horizon_s"]:.2f} s', '',
               "## MPJPE against the recording's own future", '',
+              f'Frame: {summary["error_frame"]}.', '',
               '| horizon (ms) | MPJPE (mm) | forecasts |', '| ---: | ---: | ---: |']
     lines += [f'| {r["horizon_ms"]} | {_fmt(r["mpjpe_mm"])} | {r["windows"]} |'
               for r in summary['mpjpe_mm']]
+    for title, key in (('person', 'mpjpe_mm_by_person'),
+                       ('current label', 'mpjpe_mm_by_label')):
+        lines += _grouped_markdown(title, summary[key], summary['mpjpe_mm'])
     labels = summary['labels']
     lines += ['', '## Labels', '', f'{labels["changes"]} label changes.', '',
               '| label | share | seconds |', '| --- | ---: | ---: |']
@@ -205,12 +232,25 @@ def markdown(summary: Dict) -> str:
               '| ---: | --- | ---: | ---: |']
     lines += [f'| {r["person"]} | {r["label"]} | {r["start"]:.2f} | {r["end"]:.2f} |'
               for r in labels['timeline']]
-    lines += ['', '## Worst forecasts', '', '| person | stamp (s) | MPJPE over the horizon (mm) |',
-              '| ---: | ---: | ---: |']
-    lines += [f'| {w["person"]} | {w["stamp"]:.2f} | {w["mpjpe_mm"]:.1f} |'
+    lines += ['', '## Worst forecasts', '',
+              '| person | stamp (s) | label then | MPJPE over the horizon (mm) |',
+              '| ---: | ---: | --- | ---: |']
+    lines += [f'| {w["person"]} | {w["stamp"]:.2f} | {w["label"]} | {w["mpjpe_mm"]:.1f} |'
               for w in summary['worst']]
     lines += [''] + [f'![{name}]({name})' for name in summary['plots']]
     return '\n'.join(lines) + '\n'
+
+
+def _grouped_markdown(title: str, groups: List[Dict], overall: List[Dict]) -> List[str]:
+    """Render MPJPE (mm) by group: a row per group, a column per horizon."""
+    horizons = [r['horizon_ms'] for r in overall]
+    lines = ['', f'### By {title}', '',
+             f'| {title} | forecasts | ' + ' | '.join(f'{h} ms' for h in horizons) + ' |',
+             '| --- | ---: |' + ' ---: |' * len(horizons)]
+    for group in groups:
+        cells = ' | '.join(_fmt(r['mpjpe_mm']) for r in group['mpjpe_mm'])
+        lines.append(f'| {group["group"]} | {group["forecasts"]} | {cells} |')
+    return lines
 
 
 def plot_errors(path, errors: np.ndarray) -> None:
@@ -228,7 +268,8 @@ def plot_errors(path, errors: np.ndarray) -> None:
             ax.plot(row['horizon_ms'], row['mpjpe_mm'], 'o', color='tab:red')
             ax.annotate(f'{row["mpjpe_mm"]:.0f}', (row['horizon_ms'], row['mpjpe_mm']),
                         textcoords='offset points', xytext=(0, 6), ha='center')
-    ax.set(xlabel='horizon (ms)', ylabel='MPJPE (mm)', title='Error against horizon')
+    ax.set(xlabel='horizon (ms)', ylabel='MPJPE (mm), world frame',
+           title="Error against horizon (against the recording's own future)")
     ax.grid(alpha=0.3)
     _save(fig, path)
 
@@ -253,7 +294,7 @@ def plot_labels(path, labels: Dict) -> None:
     _save(fig, path)
 
 
-def plot_worst(path, worst: Sequence[Moment]) -> None:
+def plot_worst(path, worst: Sequence[Moment], label_names: Sequence[str]) -> None:
     """
     Forecast (red) against truth (black) of the worst forecasts.
 
@@ -271,15 +312,20 @@ def plot_worst(path, worst: Sequence[Moment]) -> None:
             top.plot(local[:, _PELVIS, 0], local[:, _PELVIS, 1], color=colour, label=name)
             for bone in BONES:
                 side.plot(local[-1, list(bone), 0], local[-1, list(bone), 2], color=colour)
-        top.set(title=f'person {moment.person} at {moment.stamp:.2f} s ('
-                f'{moment.error * 1000:.0f} mm)', xlabel='forward (m)', ylabel='left (m)')
+        top.set(title=f'person {moment.person} at {moment.stamp:.2f} s, '
+                f'{label_names[moment.label]}\n{moment.error * 1000:.0f} mm over the horizon',
+                xlabel='forward (m)', ylabel='left (m)')
         top.axis('equal')
         top.legend(fontsize='small')
-        side.set(title=f'at +{len(moment.forecast) * DT:.2f} s', xlabel='forward (m)',
+        side.set(title=f'skeleton at +{len(moment.forecast) * DT:.2f} s', xlabel='forward (m)',
                  ylabel='up (m)')
         side.axis('equal')
     if not worst:
         axes[0, 0].text(0.5, 0.5, 'no forecast with a complete future', ha='center')
+    fig.suptitle('Worst forecasts, red, against what happened, black. Top: the pelvis path '
+                 'over the horizon from above; bottom: the skeleton at its end from the side '
+                 "(the person's heading-aligned frame at the forecast)", fontsize='small',
+                 wrap=True)
     _save(fig, path)
 
 

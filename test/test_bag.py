@@ -181,9 +181,18 @@ def test_report_tables_timeline_and_worst_moments(tmp_path):
     assert [(r['person'], r['label'], r['start'], r['end']) for r in labels['timeline']] == [
         (7, 'standing', 0.0, pytest.approx(1.0)), (7, 'walking', 1.0, pytest.approx(2.0)),
         (9, 'sitting', 0.0, pytest.approx(2.0))]
-    worst = [(w['person'], round(w['stamp'], 2)) for w in summary['worst']]
-    assert worst == [(7, 1.92), (9, 1.92), (7, 0.48)]  # complete futures, 1 s apart
-    assert (tmp_path / 'report.md').read_text().count('| 7 |') == 4
+    worst = [(w['person'], round(w['stamp'], 2), w['label']) for w in summary['worst']]
+    # complete futures, 1 s apart, with the label each person had then
+    assert worst == [(7, 1.92, 'walking'), (9, 1.92, 'sitting'), (7, 0.48, 'standing')]
+    by_person = {g['group']: g['mpjpe_mm'][0]['mpjpe_mm'] for g in summary['mpjpe_mm_by_person']}
+    assert by_person == pytest.approx({7: distance.mean() * 1000, 9: distance.mean() * 500})
+    by_label = {g['group']: g['forecasts'] for g in summary['mpjpe_mm_by_label']}
+    assert by_label == {'standing': 50, 'walking': 50, 'sitting': 100}
+    assert summary['error_frame'].startswith('world')
+    text = (tmp_path / 'report.md').read_text()
+    # person 7: two timeline runs, two worst forecasts, one row of the table by person
+    assert text.count('| 7 |') == 5 and '### By person' in text
+    assert '| sitting | 100 |' in text
 
 
 def test_analyze_two_k4a_persons_from_mcap_with_stride(tmp_path):
