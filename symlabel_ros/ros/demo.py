@@ -24,6 +24,7 @@ from typing import Dict, List
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
@@ -99,6 +100,17 @@ class DemoClient:
             time.sleep(0.1)
         return False
 
+    def label_names(self, timeout: float = 10.0) -> List[str]:
+        """Read the node's label_names parameter (the model's); empty if it does not answer."""
+        client = AsyncParameterClient(self.node, '/symlabel')
+        if not client.wait_for_services(timeout):
+            return []
+        future = client.get_parameters(['label_names'])
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.05)  # the spinner thread completes it
+        return list(future.result().values[0].string_array_value) if future.done() else []
+
     def play(self, start_wall: float) -> int:
         """Publish every frame at its time; stamps are wall time, as a live tracker's."""
         pacer = Pacer()
@@ -142,39 +154,56 @@ def forecast_errors(received: Received, stream: ClipStream, start_wall: float):
     return errors
 
 
-def draw(path: Path, received: Received, stream: ClipStream, start_wall: float) -> None:
-    """Side view of one forecast: observed pose, forecast and truth at a few horizons."""
+def draw(path: Path, received: Received, stream: ClipStream, start_wall: float,
+         label_names) -> None:
+    """
+    Side view of one forecast: observed pose, forecasts at a few horizons and the truth.
+
+    Each forecast is named with its label and its error against what the person then did
+    (MPJPE); the legend sits beside the skeletons, never over them.
+    """
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot
     from symlabel_ros.skeleton import BONES
     stamp, points, _ = received.forecasts[len(received.forecasts) // 3]
-    mine = points[points['person'] == stream.body_ids[0]]
+    body = stream.body_ids[0]
+    mine = points[points['person'] == body]
     times = np.unique(mine['t'])
     poses = np.stack([mine[c] for c in 'xyz'], -1).reshape(len(times), 17, 3)
+    labels = mine['label'].reshape(len(times), 17)[:, 0]
     now = stamp * 1e-9 - start_wall
-    figure, axis = pyplot.subplots(figsize=(10, 4))
-    observed = truth_at(stream, np.array([now]), 0)[0]
-    drawn = [(observed, 'tab:blue', 'observed (now)')]
+    drawn = [(truth_at(stream, np.array([now]), 0)[0], 'tab:blue', '-', 'observed (now)')]
     for seconds, colour in ((0.4, 'gold'), (0.7, 'yellowgreen'), (1.0, 'green')):
         k = int(round(seconds / 0.02)) - 1
         if k < len(times):
-            drawn.append((poses[k], colour, f'forecast +{seconds:.1f} s'))
-            drawn.append((truth_at(stream, np.array([now + seconds]), 0)[0], 'grey',
-                          None))
-    for pose, colour, label in drawn:
-        style = '--' if colour == 'grey' else '-'
+            truth = truth_at(stream, np.array([now + seconds]), 0)[0]
+            error = 1000 * np.linalg.norm(poses[k] - truth, axis=-1).mean()
+            label = label_names[labels[k]] if labels[k] < len(label_names) else labels[k]
+            drawn.append((poses[k], colour, '-',
+                          f'forecast +{seconds:.1f} s: {label}, {error:.0f} mm off'))
+            drawn.append((truth, 'grey', '--', None))
+    extent = np.concatenate([pose for pose, *_ in drawn])
+    low = [extent[:, 0].min() - 0.15, min(0.0, extent[:, 2].min()) - 0.05]
+    high = [extent[:, 0].max() + 0.15, extent[:, 2].max() + 0.1]
+    # The canvas takes the skeletons' aspect, with room for the legend beside them.
+    height = 4.2
+    width = height * (high[0] - low[0]) / (high[1] - low[1]) + 3.0
+    figure, axis = pyplot.subplots(figsize=(width, height))
+    for pose, colour, style, name in drawn:
         for parent, child in BONES:
             axis.plot(pose[[parent, child], 0], pose[[parent, child], 2], style,
-                      color=colour, lw=2, label=label if child == 1 else None)
+                      color=colour, lw=2, label=name if child == 1 else None)
     axis.plot([], [], '--', color='grey', label='what the person then did')
+    axis.set_xlim(low[0], high[0])
+    axis.set_ylim(low[1], high[1])
     axis.set_aspect('equal')
     axis.set_xlabel('x (m, forward)')
     axis.set_ylabel('z (m, up)')
-    axis.set_title('symlabel_ros demo: forecast of a real CMU walker (test split)')
-    axis.legend(loc='upper left', fontsize=8)
-    figure.tight_layout()
-    figure.savefig(path, dpi=100)
+    axis.set_title(f'symlabel_ros demo: person {body}, a real CMU walker (test split),\n'
+                   f'forecast made {now:.1f} s into the clip', fontsize=10)
+    axis.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    figure.savefig(path, dpi=100, bbox_inches='tight')  # the legend beside included
     pyplot.close(figure)
 
 
@@ -244,7 +273,7 @@ def run(output: Path) -> int:
         (output / 'summary.json').write_text(json.dumps(measured, indent=2) + '\n')
         print(summary(measured))
         picture = output / 'demo.png'
-        draw(picture, client.received, stream, start_wall)
+        draw(picture, client.received, stream, start_wall, client.label_names())
         print(f'picture of observed, forecast and true future skeletons: {picture.resolve()}')
         print(f'node log: {(output / "node.log").resolve()}; figures: '
               f'{(output / "summary.json").resolve()}')
