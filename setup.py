@@ -38,6 +38,7 @@ setup(
     entry_points={
         'console_scripts': [
             'symlabel_node = symlabel_ros.ros.node:main',
+            'symlabel_guard = symlabel_ros.ros.guard:main',
             'symlabel_replay = symlabel_ros.ros.replay:main',
             'symlabel_bag = symlabel_ros.ros.bag:main',
             'symlabel_demo = symlabel_ros.ros.demo:main',
