@@ -49,6 +49,7 @@ from symlabel_ros import dataset, evaluation
 from symlabel_ros.labels import LabelScheme
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor, save_model
+from symlabel_ros.progress import Progress
 from symlabel_ros.resample import RATE_HZ
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_mocap'
@@ -330,6 +331,9 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
     """
     rows = []
     initial_threads = torch.get_num_threads()
+    cases = len(persons) * len(horizons_s) * sum(
+        len(threads) if name == 'default' else 1 for name in models)
+    progress, done = Progress(cases, 'predictor section', 'cases'), 0
     for model_name, entry in models.items():
         predictor = entry['predictor']
         t = predictor.history_frames
@@ -353,6 +357,8 @@ def predictor_section(models: Dict[str, Dict], motion: np.ndarray, persons: Sequ
                         log(f'predictor {model_name} {path_name} threads={n_threads} '
                             f'persons={count} horizon={horizon:g}s: median '
                             f'{row["median_ms"]:.2f} ms, p99 {row["p99_ms"]:.2f} ms')
+                    done += 1
+                    log(progress.line(done))
     set_threads(initial_threads)
     # Same function: the largest pose difference between the paths on these histories.
     differences = {}
@@ -799,13 +805,16 @@ def main(argv=None) -> int:
     if 'node' in sections:
         parameters = {'model_path': args.model} if args.model else {}
         results['node'] = {'runs': []}
-        for threads in [t.strip() for t in args.node_threads.split(',') if t.strip()]:
+        node_threads = [t.strip() for t in args.node_threads.split(',') if t.strip()]
+        progress = Progress(len(node_threads) * len(persons), 'node section', 'runs')
+        for threads in node_threads:
             env = {} if threads == 'default' else {'OMP_NUM_THREADS': threads}
             for count in persons:
                 run = node_run(motion, count, args.seconds, args.domain_id, parameters, env,
                                log)
                 run['omp_num_threads'] = threads
                 results['node']['runs'].append(run)
+                log(progress.line(len(results['node']['runs'])))
     if 'accuracy' in sections:
         results['accuracy'] = accuracy_section(args.data, args.model, args.eval_stride,
                                                args.eval_json, log)

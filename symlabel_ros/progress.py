@@ -18,6 +18,13 @@ def _duration(seconds: float) -> str:
     return f'{seconds // 60}:{seconds % 60:02d}' if seconds >= 60 else f'{seconds} s'
 
 
+def _rate(rate: float, unit: str) -> str:
+    """Units per second, or seconds per unit where fewer than one comes a second."""
+    if rate >= 1.0 or rate <= 0.0:
+        return f'{rate:.0f}{unit}/s'
+    return f'{1.0 / rate:.1f} s each'
+
+
 class Progress:
     """Progress of ``total`` units of work (``unit``: what one is) under a label."""
 
@@ -37,11 +44,11 @@ class Progress:
         rate = done / elapsed
         unit = f' {self.unit}' if self.unit else ''
         if not self.total:
-            return f'{self.what}: {done}{unit}, {rate:.0f}{unit}/s, {_duration(elapsed)}'
+            return f'{self.what}: {done}{unit}, {_rate(rate, unit)}, {_duration(elapsed)}'
         left = (self.total - done) / rate if rate > 0 else float('inf')
         eta = _duration(left) if left != float('inf') else '?'
         return (f'{self.what}: {done}/{self.total}{unit} ({100 * done / self.total:.0f} %), '
-                f'{rate:.0f}{unit}/s, ETA {eta}')
+                f'{_rate(rate, unit)}, ETA {eta}')
 
     def update(self, done: int) -> None:
         """Report ``done`` units (a few times a second at most; always at the total)."""

@@ -57,3 +57,9 @@ def test_quiet_when_not_a_terminal():
         progress.update(done)
     progress.close()
     assert stream.getvalue() == ''
+
+
+def test_slow_work_reports_seconds_each():
+    progress = Progress(24, 'predictor section', 'cases', stream=io.StringIO(), clock=Clock())
+    progress.clock.now = 90.0
+    assert progress.line(3) == 'predictor section: 3/24 cases (12 %), 30.0 s each, ETA 10:30'
