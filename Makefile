@@ -92,7 +92,7 @@ COLCON_WS := .colcon/ws
 colcon-test: venv
 	@$(BIN)/python -c 'import colcon_core' 2> /dev/null || { \
 		echo "installing colcon (colcon-common-extensions) into $(VENV)"; \
-		$(PIP) install -q colcon-common-extensions 2>&1 | $(PIP_FILTER); }
+		$(PIP) install -q colcon-common-extensions 2>&1 | $(ROS2_FILTER); }
 	rm -rf $(COLCON_WS) && mkdir -p $(COLCON_WS)/src
 	ln -s $(CURDIR) $(COLCON_WS)/src/symlabel_ros
 	cd $(COLCON_WS) && $(ROS_ENV) $(VENV_ABS)/bin/colcon build --packages-select symlabel_ros
