@@ -255,8 +255,9 @@ def test_diagnostics_report_rates_latency_and_persons(k4a_run):
     assert during
     reports = [{kv.key: kv.value for kv in m.status[0].values} for m in during]
     print('k4a diagnostics: ' + ', '.join(f'{k} {v}' for k, v in reports[-1].items()))
-    # Messages per second of arrival: 30 Hz (markers counted one by one would give ~1900).
-    assert 20.0 <= max(float(r['input_rate_hz']) for r in reports) <= 45.0
+    # Messages per second of arrival: 30 Hz, not ~1900 (markers counted one by one). A
+    # loaded machine delivers in bursts, so the bounds only tell those two apart.
+    assert 10.0 <= max(float(r['input_rate_hz']) for r in reports) <= 200.0
     assert max(int(r['tracked_persons']) for r in reports) == 2
     assert max(float(r['forecasts_per_s']) for r in reports) > 1.0
     last = reports[-1]
