@@ -6,9 +6,12 @@ The compiled GRU loops compute what inference.py's numpy loops compute.
 Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
 persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
 every remainder) and widths that are not multiples of the blocks. The whole forecast of
-both loop kinds is compared in test_benchmark.
+both loop kinds is compared in test_benchmark. Tolerances follow from float32 arithmetic
+(float32.py): a step's sums run over every input and hidden unit, so a chain of n steps
+rounds n * (inputs + hidden) times; GRU states are at most 1 in magnitude.
 """
 
+import float32
 import numpy as np
 import pytest
 import torch
@@ -17,7 +20,6 @@ from symlabel_ros import gru_loops
 from symlabel_ros.inference import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
 from symlabel_ros.network import NetConfig, SymLabelNet
 
-TOLERANCE = 2e-6
 BATCHES = [1, 2, 3, 4, 5, 8, 9]
 
 
@@ -41,8 +43,8 @@ def test_run_is_the_numpy_loop(batch):
     gru = _gru(rng, 7, 40)
     gates, state = _random(rng, batch, 11, 120), _random(rng, batch, 40)
     out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
-    np.testing.assert_allclose(out, NumpyLoops.run(gates, gru.w_hidden, gru.b_hidden, state),
-                               atol=TOLERANCE)
+    float32.assert_close(out, NumpyLoops.run(gates, gru.w_hidden, gru.b_hidden, state),
+                         float32.tolerance(1.0, 11 * 40), 'GRU states')
     assert np.abs(out - state).max() > 0.01  # it did step
 
 
@@ -61,8 +63,10 @@ def test_decode_labels_feeds_back_the_argmax(batch):
                                          state, expected)
     out = COMPILED_LOOPS.decode_labels(table, gru.w_hidden, gru.b_hidden, head_w, head_b,
                                        state, logits)
-    np.testing.assert_allclose(out, reference, atol=TOLERANCE)
-    np.testing.assert_allclose(logits, expected, atol=TOLERANCE)
+    chain = steps * (labels + h + head_in)
+    float32.assert_close(out, reference, float32.tolerance(1.0, chain), 'GRU states')
+    float32.assert_close(logits, expected,
+                         float32.tolerance(max(1.0, np.abs(expected).max()), chain), 'logits')
     assert len(np.unique(logits.argmax(-1))) > 1  # the feedback changed labels
 
 
@@ -80,7 +84,8 @@ def test_generate_feeds_back_the_pose_and_its_displacement(batch):
                  prev, before, state)
     out = COMPILED_LOOPS.generate(*arguments)
     expected = NumpyLoops.generate(*arguments)
-    np.testing.assert_allclose(out, expected, atol=10 * TOLERANCE)
+    limit = float32.tolerance(max(1.0, np.abs(expected).max()), steps * (h + 2 * dim))
+    float32.assert_close(out, expected, limit, 'poses')
     assert np.abs(np.diff(out, axis=1)).max() > 0.01  # the poses move
 
 
@@ -91,7 +96,7 @@ def test_gates_saturate_without_overflow():
     state = np.ones((1, 8), np.float32)
     out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
     assert np.isfinite(out).all()
-    np.testing.assert_allclose(out, gru.run(gates, state), atol=TOLERANCE)
+    float32.assert_close(out, gru.run(gates, state), float32.tolerance(1.0, 8), 'GRU states')
 
 
 def test_arrays_of_another_layout_are_refused():
@@ -113,4 +118,7 @@ def test_hidden_sizes_the_kernel_does_not_take_run_in_numpy():
     poses = np.random.default_rng(0).normal(size=(2, 30, 51)).astype(np.float32) * 0.1
     with torch.no_grad():
         expected = net.forecast(torch.from_numpy(poses), 10, 4)[0].numpy()
-    np.testing.assert_allclose(fallback.forecast(poses, 10, 4)[0], expected, atol=1e-5)
+    # the recurrences over 30 observed and 10 forecast frames, hidden sizes up to 16
+    float32.assert_close(fallback.forecast(poses, 10, 4)[0], expected,
+                         float32.tolerance(max(1.0, np.abs(expected).max()), 40 * (51 + 16)),
+                         'poses')
