@@ -8,12 +8,15 @@ runs pytest only when the package's test extra names it (the ament_python templa
 Both hold for the development venv (make venv) and a colcon workspace.
 """
 
+from importlib import import_module
 from importlib.metadata import distribution
 import os
 from pathlib import Path
 
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
+import pytest
 
+ROS2_WHEELS = Path(__file__).resolve().parents[1].parent / 'shared' / 'ros2_wheels'
 SCRIPTS = sorted(e.name for e in distribution('symlabel_ros').entry_points
                  if e.group == 'console_scripts')
 
@@ -28,6 +31,14 @@ def test_launch_and_config_files_are_installed():
     share = Path(get_package_share_directory('symlabel_ros'))
     assert (share / 'launch' / 'symlabel.launch.py').is_file()
     assert (share / 'config' / 'symlabel.yaml').is_file()
+
+
+def test_launch_testing_is_there_where_the_wheels_are():
+    # Else the launch test would skip unnoticed in make test and CI.
+    if not ROS2_WHEELS.is_dir():
+        pytest.skip(f'no {ROS2_WHEELS}: launch_testing comes with a ROS 2 install here')
+    for module in ('launch', 'launch_ros', 'launch_testing', 'launch_testing_ros', 'ros2cli'):
+        import_module(module)
 
 
 def test_colcon_test_runs_pytest():
