@@ -69,13 +69,33 @@ def action_of(path: Path) -> str:
     return ACTION_ALIASES.get(folder, folder)
 
 
+# No joint of these actions moves 0.3 m in one 50 Hz frame (15 m/s; soccer kicks reach
+# 12 m/s): a step that long is a capture glitch (knees, ankles or the neck jumping in
+# some train files: 7 % of the training windows held one).
+MAX_JOINT_STEP_M = 0.3
+
+
+def clean_segments(joints: np.ndarray) -> List[np.ndarray]:
+    """Split 50 Hz joints [F, 17, 3] at capture glitches into the motion between them."""
+    steps = np.linalg.norm(np.diff(joints, axis=0), axis=-1).max(axis=1)
+    cuts = np.flatnonzero(steps > MAX_JOINT_STEP_M) + 1
+    return [part for part in np.split(joints, cuts) if len(part) > 1]
+
+
 def load_cmu(root, split: str) -> List[Sequence50]:
-    """All sequences of a CMU-Mocap split at 50 Hz."""
+    """
+    All sequences of a CMU-Mocap split at 50 Hz.
+
+    A file with capture glitches gives one sequence per clean stretch between them
+    (named ``file``, ``file:2``, ...); the test files have none.
+    """
     tree = mocap.cmu_tree(root)
     sequences = []
     for path in list_files(root, split):
         clip = mocap.load_expmap(path, tree, action_of(path))
-        sequences.append(Sequence50(clip_to_50hz(clip), path.stem, clip.action))
+        for k, part in enumerate(clean_segments(clip_to_50hz(clip))):
+            name = path.stem if k == 0 else f'{path.stem}:{k + 1}'
+            sequences.append(Sequence50(part, name, clip.action))
     return sequences
 
 

@@ -141,10 +141,21 @@ def tree_to_canonical(positions: np.ndarray, tree: KinematicTree) -> np.ndarray:
 
 
 def load_expmap(path, tree: KinematicTree, action: str = '') -> Clip:
-    """Load one expmap text file as a canonical clip."""
-    frames = read_numeric_table(path, tree.columns)
+    """Load one expmap text file as a canonical clip (without a leading rest pose)."""
+    frames = without_rest_pose(read_numeric_table(path, tree.columns))
     joints = tree_to_canonical(forward_kinematics(frames, tree), tree)
     return Clip(joints, tree.frame_rate, Path(path).stem, action)
+
+
+def without_rest_pose(frames: np.ndarray) -> np.ndarray:
+    """
+    Drop the leading rows that hold the skeleton's rest pose, when motion follows.
+
+    Every CMU file opens with one: root rotation exactly zero, the limbs in the ASF's
+    rest angles, 0.4-0.5 m from the next frame's joints. It is no motion of the person.
+    """
+    moving = np.flatnonzero(np.any(frames[:, 3:6] != 0.0, axis=1))
+    return frames[moving[0]:] if len(moving) else frames
 
 
 def cmu_tree(data_root) -> KinematicTree:

@@ -20,7 +20,11 @@ def test_fk_matches_reference_vectors(cmu_root):
 
 def test_loader_gives_metres_in_rep103(cmu_root):
     clip = mocap.load_expmap(cmu_root / 'test/walking/walking_1.txt', mocap.cmu_tree(cmu_root))
-    assert clip.rate == 120 and clip.joints.shape == (359, 17, 3)
+    # 359 rows: the first, the skeleton's rest pose, is dropped.
+    assert clip.rate == 120 and clip.joints.shape == (358, 17, 3)
+    first_step = np.abs(clip.joints[1] - clip.joints[0]).max()
+    assert first_step < 0.05, f'the first frame jumps {first_step:.2f} m: a rest pose?'
+
     pelvis = clip.joints[:, sk.JOINT_INDEX['pelvis']]
     assert 0.85 < pelvis[:, 2].mean() < 1.1, 'z is up, pelvis about 1 m high'
     ankles = clip.joints[:, [sk.JOINT_INDEX['r_ankle'], sk.JOINT_INDEX['l_ankle']], 2]

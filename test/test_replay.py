@@ -51,7 +51,7 @@ def stamp_ns(msg) -> int:
 
 
 def test_demo_clip_is_real_cmu_walking(clip):
-    assert clip.rate == 120.0 and len(clip.joints) == 359
+    assert clip.rate == 120.0 and len(clip.joints) == 358
     speed = np.linalg.norm(clip.joints[-1, 0, :2] - clip.joints[0, 0, :2]) / clip.duration
     assert 1.1 < speed < 1.4
     assert 'mocap.cs.cmu.edu' in (data.DATA_DIR / 'README.md').read_text()
