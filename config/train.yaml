@@ -24,6 +24,19 @@ action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
 # 0.5 closes the gap between training and inference: 314 -> 264 mm world MPJPE at 1 s
 # (train split only; README, Model).
 predicted_label_share: 0.5
+# People and trackers CMU does not hold (symlabel_ros/augment.py): every CMU file shares
+# one body, one floor and clean markers. Bodies 0.6-1.2 times the size (exact by the
+# person frame), each bone +-15 %, hip / shoulder / spine / head points moved by about
+# 2.5 cm as other trackers place them, tilts up to 5 degrees, tracker noise up to 20 mm
+# on the observed frames of half the windows, and 10 % of windows people standing idle.
+body_scale_range: [0.6, 1.2]
+bone_scale: 0.15
+joint_offset_m: 0.025
+tilt_max_deg: 5.0
+jitter_max_m: 0.02
+jitter_share: 0.5
+idle_share: 0.1
+idle_sway_m: 0.005
 # The schedule above was chosen with the validation files held out; the bundled weights
 # were then trained on train + validation (the last epoch is kept).
 train_on_validation: true

@@ -6,9 +6,17 @@
 Protocols (50 Hz, 50 observed frames):
 
 - ``strided`` (default): 50 future frames, every window at stride 10 over every test
-  file long enough (366 windows over 5 actions on CMU-Mocap);
+  file long enough (363 windows over 5 actions on CMU-Mocap);
 - ``8`` / ``256``: 8 or 256 random windows of 50 + 50 frames per action, seed 0;
-- ``long``: 200 future frames (4 s) at stride 10, NPSS at 0-1, 1-2 and 2-4 s.
+- ``long``: 200 future frames (4 s) at stride 10, NPSS at 0-1, 1-2 and 2-4 s;
+- ``robust``: the strided windows under one change at a time (other floors, frames,
+  bodies, trackers, noise, idle people; ``symlabel_ros.robustness``), each row beside
+  the unchanged split;
+- ``collision``: the test clips streamed past robot spheres on and beside each path:
+  the guard's warning lead times and false alarms (``symlabel_ros.collision_eval``).
+
+Every protocol also reports whether the forecasts are valid bodies: the bone-length
+error against the observed person, ankles below the observed lowest ankle, NaN.
 
 Every method forecasts through the Predictor contract (``forecast(history,
 horizon_frames)`` returning an object with ``.poses``): the model, its ablation without
@@ -27,7 +35,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from symlabel_ros import dataset, metrics
+from symlabel_ros import dataset, metrics, robustness
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
@@ -80,6 +88,8 @@ PROTOCOLS = {
     '8': Protocol('8', 50, HORIZONS_MS, ((0.0, 1.0),), per_action=8),
     '256': Protocol('256', 50, HORIZONS_MS, ((0.0, 1.0),), per_action=256),
     'long': Protocol('long', 200, LONG_HORIZONS_MS, ((0.0, 1.0), (1.0, 2.0), (2.0, 4.0))),
+    'robust': Protocol('robust', 50, HORIZONS_MS, ((0.0, 1.0),)),
+    'collision': Protocol('collision', 50, (1000,), ()),
 }
 
 
@@ -350,7 +360,18 @@ def score(poses: np.ndarray, test_set: TestSet) -> Tuple[Dict, Dict[str, np.ndar
         entry['npss'][frame] = _round(np.mean(list(per_action.values()), axis=0))
         for action, values in per_action.items():
             entry['per_action'][action].setdefault('npss', {})[frame] = _round(values)
+    entry['body'] = body_validity(poses, test_set.observed, index)
     return entry, curves
+
+
+def body_validity(poses: np.ndarray, observed: np.ndarray, index: Sequence[int]) -> Dict:
+    """Bone-length error (%) at the horizons, the deepest ankle below the floor, NaN."""
+    finite = bool(np.isfinite(poses).all())
+    bones = metrics.bone_length_error(poses, observed) * 100.0
+    below = metrics.below_floor(poses, observed) * 1000.0
+    return {'bone_length_error_pct': _round(np.nanmean(bones, axis=0)[index], 3),
+            'below_floor_max_mm': round(float(np.nanmax(below)), 2),
+            'finite': finite}
 
 
 def _npss_range(pred: np.ndarray, truth: np.ndarray, seconds: Tuple[float, float]) -> float:
@@ -369,10 +390,15 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
                           for w in test_set.windows])
     true_ahead = np.stack([truth_labels[w.sequence][w.start + t:w.start + t + ahead]
                            for w in test_set.windows])
+    forecast = outputs['labels'][:, :ahead]
+    # "Nothing changes": f_L's label of the last observed frame, repeated.
+    repeated = np.repeat(seen[:, -1:], ahead, axis=1)
     return {
         'observed_accuracy': round(metrics.label_accuracy(seen, true_seen), 4),
-        'forecast_accuracy_1s': round(
-            metrics.label_accuracy(outputs['labels'][:, :ahead], true_ahead), 4),
+        'forecast_accuracy_1s': round(metrics.label_accuracy(forecast, true_ahead), 4),
+        'repeat_last_accuracy_1s': round(metrics.label_accuracy(repeated, true_ahead), 4),
+        'transitions_1s': metrics.label_transitions(forecast, seen[:, -1], true_ahead,
+                                                    true_seen[:, -1], RATE_HZ),
     }
 
 
@@ -417,6 +443,71 @@ def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
     return result
 
 
+def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, object],
+                    batch: int = 64, h36m_skeleton=None, skipped=None, log=None) -> Dict:
+    """Run the robust protocol: the strided windows under each change of robustness.py."""
+    protocol = PROTOCOLS['robust']
+    test_set = TestSet.build(sequences, dataclasses.replace(protocol, name='strided'))
+
+    def forecast(method, observed, horizon):
+        return forecast_batched(method, observed, horizon, batch)['poses']
+    rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log)
+    report = {
+        'protocol': 'robust',
+        'description': PROTOCOLS['strided'].description + ', one change at a time',
+        'scale': SCALE_NOTE, 'units': 'mm', 'rate_hz': RATE_HZ,
+        'horizons_ms': list(protocol.horizons_ms), 'windows': len(test_set.windows),
+        'windows_per_action': {a: int(np.sum(test_set.actions == a))
+                               for a in test_set.action_names},
+        'changes': rows,
+        'ratios_1s': {name: {frame: robustness.ratios(rows, name, frame)
+                             for frame in metrics.FRAMES} for name in methods},
+    }
+    if skipped:
+        report['skipped'] = dict(skipped)
+    return report
+
+
+def robust_markdown(report: Dict) -> str:
+    """Render the robust report: a summary at 1 s, then every horizon of every change."""
+    horizons = [f'{h} ms' for h in report['horizons_ms']]
+    rows = report['changes']
+    names = list(rows['none']['methods'])
+    out = [f'# symlabel_eval: protocol robust, {report["windows"]} windows per change', '',
+           f'{report["description"]}; {report["scale"]}. Errors of scaled bodies are '
+           'scaled back. MPJPE in mm, mean over actions.', '',
+           '## At 1 s: error and its ratio to the unchanged split', '']
+    heads = ['change', 'kind'] + [f'{n} {f}' for n in names for f in metrics.FRAMES]
+    lines = ['| ' + ' | '.join(heads) + ' |', '|---|---|' + '---:|' * (len(heads) - 2)]
+    for change, row in rows.items():
+        cells = [change, row['kind']]
+        for name in names:
+            for frame in metrics.FRAMES:
+                value = row['methods'][name][frame][-1]
+                ratio = report['ratios_1s'][name][frame].get(change)
+                cells.append(f'{value:.1f}' + ('' if ratio is None else f' ({ratio:.3f})'))
+        lines.append('| ' + ' | '.join(cells) + ' |')
+    out += lines + ['']
+    titles = {'world': 'World frame', 'local': 'Pelvis-relative (local)'}
+    for frame in metrics.FRAMES:
+        out += [f'## Every horizon, {titles[frame]}', '']
+        out += _table([((change, name), row['methods'][name][frame])
+                       for change, row in rows.items() for name in names],
+                      ['change', 'method'], horizons)
+        out.append('')
+    out += ['## Valid bodies under each change (bone-length error % at 1 s, deepest '
+            'ankle below the floor in mm)', '']
+    out += _table([((change, name), [row['methods'][name]['body']['bone_length_error_pct'][-1],
+                                     row['methods'][name]['body']['below_floor_max_mm']])
+                   for change, row in rows.items() for name in names],
+                  ['change', 'method'], ['bones % at 1 s', 'below floor mm'], digits=2)
+    out.append('')
+    if report.get('skipped'):
+        out += ['Skipped: ' + '; '.join(f'{n} ({why})'
+                                        for n, why in report['skipped'].items()), '']
+    return '\n'.join(out)
+
+
 # --------------------------------------------------------------------------- reports
 
 def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequence[str],
@@ -427,6 +518,10 @@ def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequenc
         cells = list(keys) + [f'{v:.{digits}f}' for v in values]
         lines.append('| ' + ' | '.join(cells) + ' |')
     return lines
+
+
+def _or_nan(value) -> float:
+    return float('nan') if value is None else value
 
 
 def markdown(report: Dict) -> str:
@@ -458,12 +553,36 @@ def markdown(report: Dict) -> str:
                    for name, entry in methods.items() for frame in metrics.FRAMES],
                   ['method', 'joints'], ranges, digits=4)
     out.append('')
+    out += ['## Valid bodies', '',
+            'Mean bone-length error (%) against the observed person at each horizon; '
+            'the deepest ankle below the lowest observed ankle (mm); every value finite.',
+            '']
+    out += _table([((name, f'{entry["body"]["below_floor_max_mm"]:.1f}',
+                     'yes' if entry['body']['finite'] else 'NO'),
+                    entry['body']['bone_length_error_pct'])
+                   for name, entry in methods.items()],
+                  ['method', 'below floor (mm)', 'finite'], horizons, digits=2)
+    out.append('')
     labelled = {n: e['labels'] for n, e in methods.items() if 'labels' in e}
     if labelled:
-        out += ['## Label frame accuracy', '']
-        out += _table([((n,), [v['observed_accuracy'], v['forecast_accuracy_1s']])
-                       for n, v in labelled.items()],
-                      ['method'], ['observed', 'forecast 0-1 s'], digits=3)
+        out += ['## Labels', '',
+                'Frame accuracy of the observed labels and of the forecast over 0-1 s, '
+                "beside repeating the method's last observed label; changes of the true "
+                'label within 1 s: how many windows change, recall and precision of the '
+                'changes the forecast announces, the median timing error of the first '
+                'change and the edit distance of the collapsed label sequences.', '']
+        rows = []
+        for name, v in labelled.items():
+            change = v['transitions_1s']
+            rows.append(((name,), [v['observed_accuracy'], v['forecast_accuracy_1s'],
+                                   v['repeat_last_accuracy_1s'],
+                                   _or_nan(change['windows_changing']),
+                                   _or_nan(change['recall']), _or_nan(change['precision']),
+                                   _or_nan(change['timing_error_s']),
+                                   _or_nan(change['edit_distance'])]))
+        out += _table(rows, ['method'], ['observed', 'forecast 0-1 s', 'repeat last',
+                                         'windows changing', 'recall', 'precision',
+                                         'timing error (s)', 'edit distance'], digits=3)
         out.append('')
     if report.get('skipped'):
         out += ['Skipped: ' + '; '.join(f'{n} ({why})'
@@ -604,7 +723,13 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--split', default='test', choices=dataset.SPLITS)
     parser.add_argument('--protocol', default='strided', choices=sorted(PROTOCOLS),
                         help='strided (default): every window at stride 10; 8/256: '
-                             'random windows per action; long: 4 s future')
+                             'random windows per action; long: 4 s future; robust: '
+                             'the strided windows under other floors, frames, bodies, '
+                             'trackers, noise and idle people; collision: the warnings '
+                             'of the guard on the clips streamed past robot spheres')
+    parser.add_argument('--h36m-skeleton', default=None,
+                        help="Human3.6M skeleton.json for the robust protocol's second "
+                             'body (default: h36m_format/skeleton.json beside --data)')
     parser.add_argument('--stride', type=int, default=None,
                         help='window stride of the strided and long protocols (10)')
     parser.add_argument('--model', default=None,
@@ -657,6 +782,10 @@ def main(argv=None) -> int:
     if not methods:
         log('no method left to evaluate')
         return 2
+    if args.protocol == 'robust':
+        return _main_robust(args, methods, skipped, log)
+    if args.protocol == 'collision':
+        return _main_collision(args, methods, log)
     try:
         sequences = dataset.load_cmu(args.data, args.split)
         evaluation = evaluate(sequences, protocol, methods, args.batch, args.warmup,
@@ -678,6 +807,50 @@ def main(argv=None) -> int:
     if args.examples:
         Path(args.examples).parent.mkdir(parents=True, exist_ok=True)
         plot_examples(evaluation, args.examples)
+    return 0
+
+
+def _main_robust(args, methods, skipped, log) -> int:
+    """``--protocol robust``: the report as markdown (stdout, --markdown) and JSON."""
+    h36m = args.h36m_skeleton
+    if h36m is None:
+        beside = Path(args.data).parent / 'h36m_format' / 'skeleton.json'
+        h36m = str(beside) if beside.is_file() else None
+    try:
+        sequences = dataset.load_cmu(args.data, args.split)
+        report = evaluate_robust(sequences, methods, args.batch, h36m, skipped, log)
+    except (OSError, ValueError) as error:
+        log(f'error: {error}')
+        return 2
+    report['data'], report['split'] = str(args.data), args.split
+    text = robust_markdown(report)
+    print(text)
+    if args.json:
+        _write(args.json, json.dumps(report, indent=2) + '\n')
+    if args.markdown:
+        _write(args.markdown, text + '\n')
+    return 0
+
+
+def _main_collision(args, methods, log) -> int:
+    """``--protocol collision``: the guard fed by each method, and by the true future."""
+    from symlabel_ros import collision_eval
+    from symlabel_ros.collision import GuardLimits
+    streams = {name: collision_eval.forecasting(m) for name, m in methods.items()}
+    streams['true_future'] = collision_eval.true_future
+    try:
+        sequences = dataset.load_cmu(args.data, args.split)
+        report = collision_eval.evaluate(sequences, streams, GuardLimits())
+    except (OSError, ValueError) as error:
+        log(f'error: {error}')
+        return 2
+    report['data'], report['split'] = str(args.data), args.split
+    text = collision_eval.markdown(report)
+    print(text)
+    if args.json:
+        _write(args.json, json.dumps(report, indent=2) + '\n')
+    if args.markdown:
+        _write(args.markdown, text)
     return 0
 
 

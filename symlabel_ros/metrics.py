@@ -9,6 +9,7 @@ return metres (multiply by 1000 for the millimetres of the reports).
 
 import numpy as np
 
+from symlabel_ros import body
 from symlabel_ros.skeleton import JOINT_INDEX
 
 FRAMES = ('world', 'local')
@@ -101,3 +102,78 @@ def label_accuracy(predicted: np.ndarray, truth: np.ndarray) -> float:
     if not known.any():
         return float('nan')
     return float(np.mean(predicted[known] == truth[known]))
+
+
+def bone_length_error(prediction: np.ndarray, observed: np.ndarray) -> np.ndarray:
+    """
+    Mean relative bone-length error [N, F] of forecasts [N, F, 17, 3].
+
+    Against the observed person's own bones: their median over the observed frames
+    [N, T, 17, 3]. 0.02 is 2 %.
+    """
+    own = body.person_bones(np.asarray(observed, dtype=float))[:, None]
+    lengths = body.bone_vectors(np.asarray(prediction, dtype=float))[1]
+    return (np.abs(lengths - own) / own).mean(-1)
+
+
+def below_floor(prediction: np.ndarray, observed: np.ndarray) -> np.ndarray:
+    """How far (m, >= 0) [N, F] the forecast ankles go below the observed lowest ankle."""
+    lowest = body.lowest_ankle(np.asarray(observed, dtype=float))[:, None]
+    ankles = np.asarray(prediction)[..., body.ANKLES, 2].min(-1)
+    return np.maximum(lowest - ankles, 0.0)
+
+
+def _first_change(labels: np.ndarray, current: np.ndarray) -> np.ndarray:
+    """Index [N] of the first future frame whose label differs from ``current``; -1: none."""
+    changed = labels != current[:, None]
+    return np.where(changed.any(1), changed.argmax(1), -1)
+
+
+def _segments(labels) -> list:
+    """Collapse runs of a label sequence: [1, 1, 4, 4, 1] -> [1, 4, 1]."""
+    labels = list(labels)
+    return [x for i, x in enumerate(labels) if i == 0 or x != labels[i - 1]]
+
+
+def _edit_distance(a: list, b: list) -> int:
+    row = list(range(len(b) + 1))
+    for i, x in enumerate(a, start=1):
+        previous, row[0] = row[0], i
+        for j, y in enumerate(b, start=1):
+            previous, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, previous + (x != y))
+    return row[-1]
+
+
+def label_transitions(predicted: np.ndarray, predicted_now: np.ndarray, truth: np.ndarray,
+                      truth_now: np.ndarray, rate_hz: float) -> dict:
+    """
+    How well forecast labels [N, H] announce changes of what the person does.
+
+    ``predicted_now`` [N] is the method's label of the last observed frame, ``truth_now``
+    the true one; ``truth`` [N, H] the true future labels. A window changes when its true
+    future leaves the true current label; the forecast announces a change when it leaves
+    its own current label. Returns recall and precision of announced changes, the
+    median timing error (s) of the first change where both change, and the mean edit
+    distance between the collapsed label sequences (current label, then the future).
+    Windows with an unknown (negative) true label are left out.
+    """
+    known = (np.asarray(truth) >= 0).all(1) & (np.asarray(truth_now) >= 0)
+    predicted, predicted_now = np.asarray(predicted)[known], np.asarray(predicted_now)[known]
+    truth, truth_now = np.asarray(truth)[known], np.asarray(truth_now)[known]
+    if not known.any():
+        return {'windows_changing': None, 'recall': None, 'precision': None,
+                'timing_error_s': None, 'edit_distance': None}
+    true_change = _first_change(truth, truth_now)
+    said_change = _first_change(predicted, predicted_now)
+    changes, said = true_change >= 0, said_change >= 0
+    both = changes & said
+    timing = np.abs(said_change[both] - true_change[both]) / rate_hz
+    edits = [_edit_distance(_segments([pn, *p]), _segments([tn, *t]))
+             for p, pn, t, tn in zip(predicted, predicted_now, truth, truth_now)]
+    return {
+        'windows_changing': round(float(changes.mean()), 4),
+        'recall': round(float(both.sum() / changes.sum()), 4) if changes.any() else None,
+        'precision': round(float(both.sum() / said.sum()), 4) if said.any() else None,
+        'timing_error_s': round(float(np.median(timing)), 3) if both.any() else None,
+        'edit_distance': round(float(np.mean(edits)), 4),
+    }

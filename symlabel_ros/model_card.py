@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from symlabel_ros import dataset, labels
-from symlabel_ros.evaluation import markdown
+from symlabel_ros.evaluation import markdown, robust_markdown
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 
 ACKNOWLEDGEMENT = ('The data used in this project was obtained from mocap.cs.cmu.edu. '
@@ -74,12 +74,27 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'+-{cfg["yaw_jitter_deg"]} deg, share of windows from a random heading '
         f'{cfg.get("any_heading_share", 0.0)}, action balance '
         f'{cfg.get("action_balance", 0.5)}; seed {cfg["seed"]}.',
+        _body_augmentation(cfg),
         f'- Label scheme: {cfg["label_scheme"]} ({len(predictor.label_names)} labels: '
         f'{", ".join(predictor.label_names)}).',
         _selection(info),
         f'- Training wall time {info["wall_time_s"] / 60:.0f} min on 2 shared CPU cores '
         f'({cfg["threads"]} torch thread{"s" if cfg["threads"] > 1 else ""}).',
     ])
+
+
+def _body_augmentation(cfg: dict) -> str:
+    """Describe the augmentations that stand in for other people, trackers, frames."""
+    if not cfg.get('bone_scale') and not cfg.get('idle_share'):
+        return '- No body, tracker or idle augmentation.'
+    low, high = cfg['body_scale_range']
+    return (f'- Other bodies and trackers (`symlabel_ros/augment.py`): body scale {low}-'
+            f'{high}, each bone +-{cfg["bone_scale"]:.0%}, hip / shoulder / spine / head '
+            f'points moved by {1000 * cfg["joint_offset_m"]:.0f} mm (standard deviation), '
+            f'tilts up to {cfg["tilt_max_deg"]} deg, noise up to '
+            f'{1000 * cfg["jitter_max_m"]:.0f} mm on the observed frames of '
+            f'{cfg["jitter_share"]:.0%} of the windows (targets clean), '
+            f'{cfg["idle_share"]:.0%} of the windows people standing idle.')
 
 
 def _selection(info: dict) -> str:
@@ -142,6 +157,72 @@ def _target_checks(report: dict) -> str:
     return '\n'.join(lines)
 
 
+# Targets of the generalisation issue (the ratio limits are robustness.py's).
+LONG_BONE_ERROR_PCT = 2.0
+TODAY_1S = {'world': 223.5, 'local': 99.2}     # the model before it (366 windows)
+# Idle people may be forecast at most this much worse than zero velocity (mm at 80 ms
+# world, 1 s world, 1 s pelvis-relative): the issue's held-out limits (5, 25, 20 mm)
+# less zero velocity's errors there (2.2, 21.2, 13.0 mm).
+IDLE_MARGINS_MM = (2.8, 3.8, 7.0)
+
+
+def _robust_checks(robust: dict, long_report: dict, report: dict) -> str:
+    """Check the generalisation targets, each met or missed with its figure."""
+    lines = []
+    for frame in ('world', 'local'):
+        ratios = robust['ratios_1s']['symlabel'][frame]
+        for change, ratio in ratios.items():
+            limit = robust['changes'][change].get('limit')
+            if limit is not None:
+                verdict = 'met' if ratio <= limit else 'missed'
+                lines.append(f'- robust, {frame}: {change}: 1 s error {ratio:.3f} x the '
+                             f"unchanged split's (limit {limit:.2f}): {verdict}")
+        today = TODAY_1S[frame]
+        lines.append(_check('CMU test at 1 s within 3 % of the model before',
+                            [report['methods']['symlabel'][frame][-1]], [1.03 * today],
+                            [1000], frame))
+    for change, row in robust['changes'].items():
+        if row['kind'] == 'idle':
+            model, still = row['methods']['symlabel'], row['methods']['zero_velocity']
+
+            def figures(entry):
+                return [entry['world'][0], entry['world'][-1], entry['local'][-1]]
+            bounds = [z + m for z, m in zip(figures(still), IDLE_MARGINS_MM)]
+            lines.append(_check(f'{change} stays put: 80 ms world, 1 s world, 1 s local, '
+                                'at most zero velocity + 2.8 / 3.8 / 7.0 mm', figures(model),
+                                bounds, [80, 1000, 1000], 'mm'))
+    if long_report:
+        horizons = long_report['horizons_ms']
+        model = long_report['methods']['symlabel']
+        still = long_report['methods']['zero_velocity']
+        bones = model['body']['bone_length_error_pct'][horizons.index(4000)]
+        lines.append(_check('bone-length error at 4 s (%)', [bones], [LONG_BONE_ERROR_PCT],
+                            [4000], 'body'))
+        lines.append(f'- every forecast value finite up to 4 s: '
+                     f'{"met" if model["body"]["finite"] else "missed"}')
+        pick = [horizons.index(2000), horizons.index(4000)]
+        lines.append(_check('not worse than zero velocity at 2 s and 4 s',
+                            [model['local'][i] for i in pick],
+                            [still['local'][i] for i in pick], [2000, 4000], 'local'))
+    return '\n'.join(lines)
+
+
+def _robustness(robust_json, long_json, report: dict) -> str:
+    """Quote the robust protocol's report and check the generalisation targets."""
+    if not robust_json or not Path(robust_json).is_file():
+        return '## Robustness\nNot evaluated (no `results/eval_robust.json`).'
+    robust = json.loads(Path(robust_json).read_text())
+    long_report = (json.loads(Path(long_json).read_text())
+                   if long_json and Path(long_json).is_file() else None)
+    return ('## Robustness: other floors, frames, bodies, trackers, idle people\n'
+            'The CMU test windows under one change at a time (`symlabel_eval --protocol '
+            'robust`, `symlabel_ros/robustness.py`). The changes are our own transforms '
+            'of the CMU data: they stand in for, and do not replace, recordings of other '
+            'people and rigs, which this machine does not have.\n\nTargets, checked:\n\n'
+            + _robust_checks(robust, long_report, report) + '\n\n'
+            + robust_markdown(robust).split('\n', 1)[1])
+
+
 def _long_term(long_json) -> str:
     """Quote the long-term (4 s) report, when ``symlabel_eval --protocol long`` wrote one."""
     if not long_json or not Path(long_json).is_file():
@@ -150,7 +231,7 @@ def _long_term(long_json) -> str:
     return '## Long-term forecasts (4 s)\n' + markdown(report).split('\n', 1)[1]
 
 
-def model_card(model_path, eval_json, data_root, long_json=None) -> str:
+def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None) -> str:
     """Compose the card's markdown."""
     predictor = Predictor.load(model_path)
     info = predictor.training_info
@@ -164,8 +245,10 @@ def model_card(model_path, eval_json, data_root, long_json=None) -> str:
         'with warm-up), sized for 2 CPU cores. Generated by `make model-card` from the '
         'model file and `results/eval.json`; do not edit by hand.',
         '## Data\nCMU motion capture (../shared/data/cmu_mocap), canonical 17 joints, '
-        'metres, REP 103 axes, resampled to 50 Hz; validation files held out of train by '
-        'file' + (' (this model was trained on them too: see Training)'
+        'metres, REP 103 axes, resampled to 50 Hz; the rest pose that opens every file is '
+        'dropped, and files are split where a joint jumps more than '
+        f'{dataset.MAX_JOINT_STEP_M} m in a frame (capture glitches; the test files have '
+        'none); validation files held out of train by file' + (' (this model was trained on them too: see Training)'
                   if info['config'].get('train_on_validation') else '')
         + f'.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
         '## Training\n' + _schedule(info, predictor),
@@ -177,10 +260,11 @@ def model_card(model_path, eval_json, data_root, long_json=None) -> str:
         "for comparison (measured by the issue's author on the same windows).\n\n"
         + _targets(report) + '\n\nTargets of the issue, checked:\n\n' + _target_checks(report),
         '## Full evaluation report\n' + markdown(report).split('\n', 1)[1],
+        _robustness(robust_json, long_json, report),
         _long_term(long_json),
         '## Reproduce\n```\nmake train        # both models (config/train.yaml, '
-        'config/train_no_labels.yaml)\nmake eval         # results/eval.json, .md, .png\n'
-        'make model-card   # this file\n```',
+        'config/train_no_labels.yaml)\nmake eval         # results/eval*.json, .md, .png '
+        '(strided, long and robust protocols)\nmake model-card   # this file\n```',
     ]) + '\n'
 
 
@@ -189,10 +273,12 @@ def main(argv=None) -> int:
     parser.add_argument('--model', default=str(BUNDLED_MODEL))
     parser.add_argument('--eval-json', default='results/eval.json')
     parser.add_argument('--long-json', default='results/eval_long.json')
+    parser.add_argument('--robust-json', default='results/eval_robust.json')
     parser.add_argument('--data', default='../shared/data/cmu_mocap')
     parser.add_argument('--output', default=str(BUNDLED_MODEL.with_name('MODEL_CARD.md')))
     args = parser.parse_args(argv)
-    card = model_card(args.model, args.eval_json, args.data, args.long_json)
+    card = model_card(args.model, args.eval_json, args.data, args.long_json,
+                      args.robust_json)
     Path(args.output).write_text(card)
     print(f'wrote {args.output}')
     return 0

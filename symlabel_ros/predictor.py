@@ -4,11 +4,13 @@
 The streaming seam: a person's 50 Hz history in, future joints and labels out.
 
 The node, the rosbag analysis, the benchmarks and the evaluation all forecast through
-``Predictor``. It moves each person into the heading-aligned model frame, runs the
-network end to end, and moves the forecast back into the caller's frame.
+``Predictor``. It moves each person into the person frame (``body.PersonFrame``: the
+person's floor and heading, the reference body), runs the network end to end, and moves
+the forecast back into the caller's frame, on the person's own bones.
 """
 
 from dataclasses import dataclass
+import hashlib
 from pathlib import Path
 from typing import Optional
 import weakref
@@ -18,21 +20,24 @@ from threadpoolctl import threadpool_limits
 import torch
 
 from symlabel_ros import labels as label_schemes
+from symlabel_ros.body import forecast_to_world, PersonFrame, REFERENCE_BONES
 from symlabel_ros.inference import NumpyNet
 from symlabel_ros.inference_process import InferenceProcess
-from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 
 
-MODEL_FORMAT = 'symlabel_ros.model/1'
+# Version 2: the person frame (floor from the person, the reference body of body.py).
+MODEL_FORMAT = 'symlabel_ros.model/2'
 # CPU inference: a numpy copy of the weights (in this process, or in a child process of
 # its own beside a busy Python thread such as a ROS executor), or the torch modules.
 ENGINES = ('numpy', 'process', 'torch')
 BUNDLED_MODEL = Path(__file__).resolve().parent / 'models' / 'default.pt'
-MODEL_FRAME = ('heading-aligned: origin at the ground projection of the last observed '
-               'pelvis, +x the facing direction, z up')
+MODEL_FRAME = ('person frame: origin under the last observed pelvis on the floor '
+               'estimated from the ankles, +x the facing direction, z up; bodies '
+               'retargeted onto the reference bones, paths scaled by reference size / '
+               'person size')
 
 
 class ModelFileError(RuntimeError):
@@ -72,14 +77,26 @@ def _from_storable(value):
     return value
 
 
+def weights_checksum(state_dict: dict) -> str:
+    """SHA-256 of the weights (names, shapes and float32 bytes, in name order)."""
+    digest = hashlib.sha256()
+    for name in sorted(state_dict):
+        tensor = state_dict[name].detach().cpu().contiguous()
+        digest.update(f'{name}:{tuple(tensor.shape)}:{tensor.dtype};'.encode())
+        digest.update(tensor.numpy().tobytes())
+    return digest.hexdigest()
+
+
 def save_model(path, net: SymLabelNet, scheme, history_frames: int, warmup: int,
                training: dict) -> None:
     """Write a model file: weights, label vocabulary, skeleton and frame conventions."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
+    state = net.state_dict()
     torch.save({
         'format': MODEL_FORMAT,
         'net_config': net.cfg.to_dict(),
-        'state_dict': net.state_dict(),
+        'state_dict': state,
+        'weights_sha256': weights_checksum(state),
         'label_scheme': _to_storable(scheme.state_dict()),
         'label_names': list(scheme.label_names),
         'history_frames': history_frames,
@@ -88,22 +105,60 @@ def save_model(path, net: SymLabelNet, scheme, history_frames: int, warmup: int,
         'joint_names': list(JOINT_NAMES),
         'units': 'metres, REP 103 axes (x forward, y left, z up)',
         'model_frame': MODEL_FRAME,
+        'reference_bones': REFERENCE_BONES.tolist(),
         'training': _to_storable(training),
     }, path)
 
 
+REQUIRED_KEYS = ('format', 'net_config', 'state_dict', 'weights_sha256', 'label_scheme',
+                 'label_names', 'history_frames', 'default_warmup', 'rate_hz',
+                 'joint_names', 'reference_bones')
+
+
 def _read_model_file(path: Path) -> dict:
+    """Read and check a model file; every refusal names the file and what is wrong."""
     if not path.is_file():
         raise ModelFileError(f'model file not found: {path}')
     try:
         data = torch.load(path, map_location='cpu', weights_only=True)
     except Exception as error:  # torch raises many kinds for a bad file
-        raise ModelFileError(f'cannot read model file {path}: {error}') from None
-    if not isinstance(data, dict) or data.get('format') != MODEL_FORMAT:
+        raise ModelFileError(f'cannot read model file {path} (truncated, corrupted or not '
+                             f'a torch file): {error}') from None
+    if not isinstance(data, dict) or not str(data.get('format', '')).startswith(
+            'symlabel_ros.model/'):
         raise ModelFileError(f'{path} is not a {MODEL_FORMAT} model file')
+    if data['format'] != MODEL_FORMAT:
+        raise ModelFileError(f'{path} has format {data["format"]}, this version reads '
+                             f'{MODEL_FORMAT}: retrain it (symlabel_train) or use the '
+                             'version that wrote it')
+    missing = [key for key in REQUIRED_KEYS if key not in data]
+    if missing:
+        raise ModelFileError(f'{path} is incomplete: no {", ".join(missing)}')
+    if weights_checksum(data['state_dict']) != data['weights_sha256']:
+        raise ModelFileError(f'{path} is corrupted: its weights do not match their '
+                             'checksum')
+    _check_values(path, data)
+    return data
+
+
+def _check_values(path: Path, data: dict) -> None:
+    """Refuse model values that make no sense, before anything uses them."""
     if list(data['joint_names']) != list(JOINT_NAMES) or data['rate_hz'] != RATE_HZ:
         raise ModelFileError(f'{path} was trained for another skeleton or frame rate')
-    return data
+    if not np.allclose(data['reference_bones'], REFERENCE_BONES):
+        raise ModelFileError(f'{path} was trained on another reference body')
+    history = data['history_frames']
+    if not isinstance(history, int) or history < 2:
+        raise ModelFileError(f'{path}: history_frames must be an integer >= 2, '
+                             f'got {history!r}')
+    warmup = data['default_warmup']
+    if not isinstance(warmup, int) or not 0 <= warmup < history:
+        raise ModelFileError(f'{path}: default_warmup must be in 0..{history - 1}, '
+                             f'got {warmup!r}')
+    labels = data['label_names']
+    if not labels or len(labels) != data['net_config'].get('num_labels'):
+        raise ModelFileError(f'{path}: {len(labels)} label names for a network of '
+                             f'{data["net_config"].get("num_labels")} labels')
 
 
 class Predictor:
@@ -197,13 +252,13 @@ class Predictor:
         if horizon_frames < 1:
             raise ValueError(f'horizon_frames must be at least 1, got {horizon_frames}')
         persons = len(history)
-        frame = ModelFrame.from_pose(history[:, -1])
-        local = frame.to_model(history).reshape(persons, self.history_frames, -1)
-        future, observed_logits, future_logits = self._run(local.astype(np.float32),
-                                                           horizon_frames, warmup)
+        frame, local = PersonFrame.observe(history)
+        future, observed_logits, future_logits = self._run(
+            local.reshape(persons, self.history_frames, -1).astype(np.float32),
+            horizon_frames, warmup)
         future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
         observed_probs, future_probs = _softmax(observed_logits), _softmax(future_logits)
-        return Forecast(poses=frame.to_world(future),
+        return Forecast(poses=forecast_to_world(frame, history, local, future),
                         labels=future_probs.argmax(-1),
                         label_probs=future_probs,
                         observed_labels=observed_probs.argmax(-1),

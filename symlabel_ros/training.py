@@ -4,12 +4,14 @@
 Training of the symbolic-label forecaster (``symlabel_train``).
 
 Adam then SGD, as in the paper; ground-truth one-hot labels are fed to f_F and f_G;
-left/right mirroring and time scaling multiply the little CMU data there is. Progress
-goes to stdout, a checkpoint is written every epoch, and ``--resume`` picks it up.
+left/right mirroring and time scaling multiply the little CMU data there is, and random
+bodies, joint placements, tilts, tracker noise and idle people (``augment``) stand in
+for the people and trackers CMU does not hold. Progress goes to stdout, a checkpoint is
+written every epoch, and ``--resume`` picks it up.
 """
 
 import argparse
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, MISSING
 import json
 from pathlib import Path
 import time
@@ -18,8 +20,8 @@ from typing import List, Optional
 import numpy as np
 import torch
 
-from symlabel_ros import dataset, labels as label_schemes, skeleton
-from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros import augment, dataset, labels as label_schemes, skeleton
+from symlabel_ros.body import forecast_to_world, PersonFrame
 from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
 from symlabel_ros.predictor import save_model
 from symlabel_ros.resample import RATE_HZ, resample
@@ -57,6 +59,19 @@ class TrainConfig:
     # observed frames, f_F's free-running forecast after them) instead of the ground
     # truth: what f_G sees at inference. 0 is the paper's training (DESIGN.md).
     predicted_label_share: float = 0.0
+    # Bodies and trackers CMU does not hold (augment.augment_windows): an overall scale,
+    # each bone scaled by up to +-bone_scale, hip / shoulder / spine / head points moved
+    # (standard deviation joint_offset_m), a tilt of up to tilt_max_deg; tracker noise
+    # of up to jitter_max_m on the observed frames of a jitter_share of the windows; an
+    # idle_share of windows turned into people standing idle (swaying idle_sway_m).
+    body_scale_range: List[float] = field(default_factory=lambda: [1.0, 1.0])
+    bone_scale: float = 0.0
+    joint_offset_m: float = 0.0
+    tilt_max_deg: float = 0.0
+    jitter_max_m: float = 0.0
+    jitter_share: float = 0.0
+    idle_share: float = 0.0
+    idle_sway_m: float = 0.005
     # Train on the validation files too, once the schedule was chosen with them held out:
     # the last epoch's model is kept, since validation then measures fit, not generalisation.
     train_on_validation: bool = False
@@ -101,7 +116,7 @@ class WindowSampler:
 
     def __init__(self, sequences, scheme, cfg: TrainConfig, rng: np.random.Generator):
         self.length = cfg.history + cfg.future
-        self.cfg, self.rng = cfg, rng
+        self.cfg, self.rng, self.scheme = cfg, rng, scheme
         self.clips, self.labels, actions = [], [], []
         for seq in sequences:
             for speed in cfg.speeds:
@@ -121,44 +136,61 @@ class WindowSampler:
         self.counts = counts.astype(int)
 
     def batch(self):
-        """Model-frame windows [B, length, 51] (float32 tensor) and labels [B, length]."""
-        cfg = self.cfg
+        """
+        Network inputs [B, t, 51], targets [B, t + future, 51] and labels [B, t + future].
+
+        Inputs are the observed frames with tracker noise, targets the clean frames,
+        both in the person frame of the noisy observation (as at inference).
+        """
+        cfg, t = self.cfg, self.cfg.history
         picks = self.rng.choice(len(self.clips), cfg.batch_size, p=self.clip_weights)
         starts = [self.rng.integers(self.counts[i]) for i in picks]
         joints = np.stack([self.clips[i][s:s + self.length] for i, s in zip(picks, starts)])
         ids = np.stack([self.labels[i][s:s + self.length] for i, s in zip(picks, starts)])
-        frame = ModelFrame.from_pose(joints[:, cfg.history - 1])
+        clean, still = augment.augment_windows(joints.astype(float), t, cfg, self.rng)
+        if self.scheme.from_joints:
+            for i in np.flatnonzero(still):
+                ids[i] = self.scheme.label(clean[i])
+        noisy = augment.noisy_history(clean, t, cfg, self.rng)
+        frame = PersonFrame.from_history(noisy[:, :t])
         jitter = self.rng.uniform(-1, 1, len(picks)) * np.radians(cfg.yaw_jitter_deg)
         any_heading = self.rng.random(len(picks)) < cfg.any_heading_share
-        frame.yaw += np.where(any_heading, self.rng.uniform(-np.pi, np.pi, len(picks)), jitter)
-        local = frame.to_model(joints.astype(float)).reshape(len(picks), self.length, -1)
-        return torch.from_numpy(local.astype(np.float32)), torch.from_numpy(ids).long()
+        frame.rigid.yaw += np.where(any_heading, self.rng.uniform(-np.pi, np.pi, len(picks)),
+                                    jitter)
+        inputs = frame.to_model(noisy[:, :t]).reshape(len(picks), t, -1)
+        targets = frame.to_model(clean).reshape(len(picks), self.length, -1)
+        return (torch.from_numpy(inputs.astype(np.float32)),
+                torch.from_numpy(targets.astype(np.float32)), torch.from_numpy(ids).long())
 
 
-def generator_labels(net: SymLabelNet, poses, ids, cfg: TrainConfig) -> torch.Tensor:
+def generator_labels(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:
     """Labels fed to f_G: ground truth, or for a share of windows the network's own."""
     if cfg.predicted_label_share <= 0.0:
         return ids
-    t = cfg.history
     with torch.no_grad():
-        observed = net.labeler(poses[:, :t]).argmax(-1)
-        future = net.forecaster.forecast(poses[:, :t], net.onehot(observed), cfg.future)
+        observed = net.labeler(inputs).argmax(-1)
+        future = net.forecaster.forecast(inputs, net.onehot(observed), cfg.future)
         predicted = torch.cat([observed, future.argmax(-1)], 1)
     chosen = torch.rand(len(ids), 1) < cfg.predicted_label_share
     return torch.where(chosen, predicted, ids)
 
 
-def training_loss(net: SymLabelNet, poses, ids, cfg: TrainConfig):
-    """Sum of the three losses; f_F and f_G are fed one-hot labels (generator_labels)."""
+def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):
+    """
+    Sum of the three losses; f_F and f_G are fed one-hot labels (generator_labels).
+
+    ``inputs`` are the observed frames as the network sees them (noisy), ``targets``
+    the clean frames it should re-estimate (warm-up) and forecast.
+    """
     t, w = cfg.history, cfg.warmup
     onehot = net.onehot(ids)
-    fed = generator_labels(net, poses, ids, cfg)
-    generated = net.generator(poses[:, :t], onehot if fed is ids else net.onehot(fed),
+    fed = generator_labels(net, inputs, ids, cfg)
+    generated = net.generator(inputs, onehot if fed is ids else net.onehot(fed),
                               cfg.future, w)
     parts = {
-        'pose': pose_loss(generated, poses[:, t - w:]),
-        'f_L': label_loss(net.labeler(poses[:, :t]), ids[:, :t]),
-        'f_F': label_loss(net.forecaster.forward_teacher(poses[:, :t], onehot[:, :t],
+        'pose': pose_loss(generated, targets[:, t - w:]),
+        'f_L': label_loss(net.labeler(inputs), ids[:, :t]),
+        'f_F': label_loss(net.forecaster.forward_teacher(inputs, onehot[:, :t],
                                                          onehot[:, t:]), ids[:, t:]),
     }
     return sum(parts.values()), {k: v.item() for k, v in parts.items()}
@@ -178,11 +210,12 @@ def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
              cfg: TrainConfig) -> dict:
     """End-to-end MPJPE (mm, world frame) at 1 s and over all frames, label accuracy."""
     net.eval()
-    frame = ModelFrame.from_pose(joints[:, cfg.history - 1])
-    local = frame.to_model(joints).reshape(len(joints), joints.shape[1], -1)
-    poses = torch.from_numpy(local[:, :cfg.history].astype(np.float32))
+    observed = joints[:, :cfg.history]
+    frame, local = PersonFrame.observe(observed)
+    poses = torch.from_numpy(local.reshape(len(joints), cfg.history, -1).astype(np.float32))
     pred, observed_logits, future_logits = net.forecast(poses, cfg.future, cfg.warmup)
-    world = frame.to_world(pred.numpy().astype(float).reshape(len(joints), cfg.future, 17, 3))
+    world = forecast_to_world(frame, observed, local, pred.numpy().astype(float).reshape(
+        len(joints), cfg.future, 17, 3))
     error = np.linalg.norm(world - joints[:, cfg.history:], axis=-1).mean(-1) * 1000
     net.train()
     return {
@@ -338,19 +371,25 @@ def load_config(path: Optional[str], overrides: dict) -> TrainConfig:
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description='Train the symbolic-label forecaster.')
+    parser = argparse.ArgumentParser(
+        prog='symlabel_train', description='Train the symbolic-label forecaster. Every '
+        'setting comes from TrainConfig, then the --config YAML file, then these flags '
+        '(the defaults shown are TrainConfig\'s; config/train.yaml sets the bundled ones).')
     parser.add_argument('--config', help='YAML file of TrainConfig fields')
     parser.add_argument('--resume', action='store_true', help='continue from checkpoint')
     for f in fields(TrainConfig):
-        if f.name == 'speeds':
-            parser.add_argument('--speeds', type=float, nargs='+')
+        flag = f'--{f.name.replace("_", "-")}'
+        default = f.default_factory() if f.default is MISSING else f.default
+        help_text = f'(default: {default})'
+        if f.name in ('speeds', 'body_scale_range'):
+            parser.add_argument(flag, dest=f.name, type=float, nargs='+', help=help_text)
         elif f.type is bool or f.type == 'bool':
-            parser.add_argument(f'--{f.name.replace("_", "-")}', dest=f.name,
+            parser.add_argument(flag, dest=f.name, help=help_text,
                                 type=lambda s: s.lower() in ('1', 'true', 'yes'))
         else:
             kind = {'int': int, 'float': float, 'str': str}.get(
                 f.type if isinstance(f.type, str) else f.type.__name__, str)
-            parser.add_argument(f'--{f.name.replace("_", "-")}', dest=f.name, type=kind)
+            parser.add_argument(flag, dest=f.name, type=kind, help=help_text)
     args = vars(parser.parse_args(argv))
     config, resume = args.pop('config'), args.pop('resume')
     cfg = load_config(config, args)

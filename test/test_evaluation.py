@@ -10,16 +10,18 @@ import pytest
 
 from symlabel_ros import dataset, evaluation
 
-# The project's reference numbers (mm, mean over actions of the per-action means, 366
-# windows of the default protocol): the evaluation must reproduce them to 0.1 mm.
+# The project's reference numbers (mm, mean over actions of the per-action means, 363
+# windows of the default protocol): the evaluation must reproduce them to 0.1 mm. They
+# moved by at most 0.8 mm (366 windows before) when the loader began to drop the rest
+# pose that opens every CMU file (mocap.without_rest_pose).
 TARGETS = {
     'zero_velocity': {
-        'world': [77.3, 152.3, 287.9, 346.9, 463.1, 779.0],
-        'local': [30.0, 56.2, 93.3, 104.7, 117.8, 116.6],
+        'world': [77.5, 152.6, 288.0, 347.0, 463.5, 779.5],
+        'local': [29.9, 56.3, 93.4, 104.9, 117.9, 116.8],
     },
     'constant_velocity': {
-        'world': [33.9, 85.6, 208.3, 269.0, 380.3, 668.3],
-        'local': [22.8, 56.5, 133.7, 173.4, 248.0, 402.6],
+        'world': [34.1, 85.8, 209.0, 269.8, 380.6, 669.4],
+        'local': [22.9, 56.7, 134.2, 174.2, 248.6, 403.5],
     },
 }
 
@@ -79,10 +81,10 @@ def test_sequences(cmu_root):
 def test_protocol_window_counts(test_sequences):
     count = {name: len(evaluation.protocol_windows(test_sequences, p))
              for name, p in evaluation.PROTOCOLS.items()}
-    assert count['strided'] == 366
+    assert count['strided'] == 363
     assert count['8'] == 8 * 5 and count['256'] == 256 * 5
-    # 250-frame windows: only jumping (869 frames) and washwindow (1148) are that long.
-    assert count['long'] == (869 - 250) // 10 + 1 + (1148 - 250) // 10 + 1
+    # 250-frame windows: only jumping (869 frames) and washwindow (1147) are that long.
+    assert count['long'] == (869 - 250) // 10 + 1 + (1147 - 250) // 10 + 1
 
 
 def test_symlabel_eval_reproduces_the_baseline_targets(cmu_root, tmp_path, capsys):
@@ -95,7 +97,7 @@ def test_symlabel_eval_reproduces_the_baseline_targets(cmu_root, tmp_path, capsy
     assert rc == 0
     report = json.loads(out.read_text())
     assert report['horizons_ms'] == [80, 160, 320, 400, 560, 1000]
-    assert report['protocol'] == 'strided' and report['windows'] == 366
+    assert report['protocol'] == 'strided' and report['windows'] == 363
     assert set(report['methods']) == set(TARGETS)
     for name, target in TARGETS.items():
         for frame, values in target.items():
@@ -107,8 +109,8 @@ def test_symlabel_eval_reproduces_the_baseline_targets(cmu_root, tmp_path, capsy
     np.testing.assert_allclose(report['methods']['zero_velocity']['world'], mean, atol=1e-3)
     assert 'labels' not in report
     text = (tmp_path / 'eval.md').read_text()
-    assert '| zero_velocity | 77.3 | 152.3 |' in text
-    assert '| constant_velocity | 22.8 | 56.5 |' in text
+    assert '| zero_velocity | 77.5 | 152.6 |' in text
+    assert '| constant_velocity | 22.9 | 56.7 |' in text
     for png in ('errors.png', 'examples.png'):
         assert (tmp_path / png).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
@@ -154,13 +156,16 @@ def test_labels_are_scored_against_the_models_own_scheme(test_sequences):
                                  {'symlabel': right, 'symlabel_no_labels': wrong,
                                   'constant_velocity': evaluation.ConstantVelocity()})
     report = result.report
-    assert right.calls == [64] * 5 + [366 - 5 * 64]                # batched by 64
-    assert report['labels'] == {'observed_accuracy': 1.0, 'forecast_accuracy_1s': 1.0}
+    assert right.calls == [64] * 5 + [363 - 5 * 64]                # batched by 64
+    assert report['labels']['observed_accuracy'] == 1.0
+    assert report['labels']['forecast_accuracy_1s'] == 1.0
+    # Every label is walking's and stays so: no window changes.
+    assert report['labels']['transitions_1s']['windows_changing'] == 0.0
     assert report['methods']['symlabel_no_labels']['labels']['observed_accuracy'] == 0.0
     assert report['methods']['symlabel']['world'] == \
         report['methods']['constant_velocity']['world']
     assert len(report['methods']['symlabel']['npss']['local']) == 1
-    assert 'Label frame accuracy' in evaluation.markdown(report)
+    assert '## Labels' in evaluation.markdown(report)
 
 
 def test_long_protocol_reports_npss_per_range(test_sequences):
@@ -211,8 +216,10 @@ def test_a_model_file_through_the_predictor(cmu_root, tmp_path):
     assert list(report['methods']) == list(evaluation.ALL_METHODS)
     world = report['methods']['symlabel']['world']
     assert len(world) == 6 and np.isfinite(world).all()
-    assert set(report['labels']) == {'observed_accuracy', 'forecast_accuracy_1s'}
-    assert all(0.0 <= v <= 1.0 for v in report['labels'].values())
+    assert set(report['labels']) == {'observed_accuracy', 'forecast_accuracy_1s',
+                                     'repeat_last_accuracy_1s', 'transitions_1s'}
+    assert all(0.0 <= report['labels'][k] <= 1.0 for k in
+               ('observed_accuracy', 'forecast_accuracy_1s', 'repeat_last_accuracy_1s'))
 
 
 def test_bundled_model_through_the_predictor(cmu_root, tmp_path):
@@ -228,3 +235,30 @@ def test_bundled_model_through_the_predictor(cmu_root, tmp_path):
     assert len(world) == 6 and np.isfinite(world).all()
     if 'labels' in report:
         assert 0.0 <= report['labels']['observed_accuracy'] <= 1.0
+
+
+def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_skeleton):
+    out = tmp_path / 'robust.json'
+    rc = evaluation.main(['--data', str(cmu_root), '--protocol', 'robust', '--json', str(out),
+                          '--methods', 'zero_velocity,constant_velocity',
+                          '--h36m-skeleton', str(h36m_skeleton),
+                          '--markdown', str(tmp_path / 'robust.md')])
+    assert rc == 0
+    report = json.loads(out.read_text())
+    rows = report['changes']
+    assert list(rows)[0] == 'none' and len(rows) == 14
+    assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle'}
+    plain = rows['none']['methods']['zero_velocity']
+    np.testing.assert_allclose(plain['world'], TARGETS['zero_velocity']['world'], atol=0.05)
+    ratios = report['ratios_1s']['zero_velocity']
+    # Zero velocity does not care where the frame is, and scaled errors are scaled back.
+    for change in ('floor +1.0 m', 'floor -1.0 m', 'moved 5 m, turned 90 deg',
+                   'body scale 0.7', 'body scale 1.15'):
+        assert abs(ratios['world'][change] - 1.0) < 1e-6, change
+        assert abs(ratios['local'][change] - 1.0) < 1e-6, change
+    # Jitter on the history hurts extrapolation far more than holding the last pose.
+    jitter = 'jitter 15 mm (history)'
+    assert report['ratios_1s']['constant_velocity']['world'][jitter] > ratios['world'][jitter]
+    idle = rows['idle (held pose, 5 mm sway)']['methods']['zero_velocity']
+    assert idle['world'][0] < 2.0 and idle['local'][-1] < 1e-6
+    assert '| floor -1.0 m | frame |' in (tmp_path / 'robust.md').read_text()

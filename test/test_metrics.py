@@ -86,3 +86,24 @@ def test_label_accuracy_skips_unknown_frames():
     assert np.isnan(metrics.label_accuracy([1, 2], [-1, -1]))
     with pytest.raises(ValueError):
         metrics.label_accuracy([1, 2], [1])
+
+
+def test_label_transitions_score_announced_changes():
+    now = np.array([0, 0, 0, 1])
+    truth = np.array([[0, 0, 2, 2], [0, 0, 0, 0], [0, 1, 1, 1], [1, 1, 1, 1]])
+    # Window 0: change announced one frame late; 1: a false alarm; 2: missed; 3: right.
+    predicted = np.array([[0, 0, 0, 2], [0, 3, 3, 3], [0, 0, 0, 0], [1, 1, 1, 1]])
+    out = metrics.label_transitions(predicted, now, truth, now, rate_hz=50.0)
+    assert out['windows_changing'] == 0.5
+    assert out['recall'] == 0.5 and out['precision'] == 0.5
+    assert out['timing_error_s'] == 0.02
+    # Edit distances of collapsed sequences: 0, 1 ([0] vs [0, 3]), 1, 0.
+    assert out['edit_distance'] == 0.5
+
+
+def test_label_transitions_without_any_change():
+    same = np.zeros((3, 5), dtype=int)
+    out = metrics.label_transitions(same, same[:, 0], same, same[:, 0], rate_hz=50.0)
+    assert out['windows_changing'] == 0.0
+    assert out['recall'] is None and out['precision'] is None
+    assert out['edit_distance'] == 0.0

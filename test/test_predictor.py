@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros import dataset
+from symlabel_ros import augment, body, dataset
 from symlabel_ros.predictor import BUNDLED_MODEL, ModelFileError, Predictor
 
 
@@ -42,14 +42,43 @@ def test_forecast_shapes_and_times(predictor, walking):
     np.testing.assert_allclose(out.times[:3], [0.02, 0.04, 0.06])
 
 
-def test_same_forecast_in_a_shifted_and_rotated_world(predictor, walking):
+@pytest.mark.parametrize('yaw, shift', [(2.5, (4.0, -2.0, 0.0)), (0.0, (0.0, 0.0, -0.9)),
+                                        (-1.0, (1.0, 3.0, 1.5))])
+def test_same_forecast_in_a_moved_turned_or_raised_frame(predictor, walking, yaw, shift):
+    """A table-mounted arm's base_link (floor at -0.9 m) or a mocap room: same forecast."""
     history = walking[None, :50]
-    moved = _rotate_z(history, 2.5) + np.array([4.0, -2.0, 0.0])
     a = predictor.forecast(history, 50)
-    b = predictor.forecast(moved, 50)
-    np.testing.assert_allclose(_rotate_z(a.poses, 2.5) + np.array([4.0, -2.0, 0.0]), b.poses,
-                               atol=1e-4)
+    b = predictor.forecast(_rotate_z(history, yaw) + np.array(shift), 50)
+    np.testing.assert_allclose(_rotate_z(a.poses, yaw) + np.array(shift), b.poses, atol=1e-4)
     assert np.array_equal(a.labels, b.labels)
+
+
+@pytest.mark.parametrize('scale', [0.6, 1.2])
+def test_a_child_or_a_tall_adult_gets_the_scaled_forecast(predictor, walking, scale):
+    history = walking[None, :50]
+    about = augment.anchor(history, 49)
+    a = predictor.forecast(history, 50)
+    b = predictor.forecast(augment.scale_body(history, scale, about), 50)
+    np.testing.assert_allclose(augment.scale_body(a.poses, scale, about), b.poses, atol=1e-4)
+
+
+def test_forecast_keeps_the_persons_bones_at_every_horizon(predictor, walking):
+    factors = np.random.default_rng(0).uniform(0.85, 1.15, (1, 16))
+    history = augment.scale_bones(walking[None, :50], factors)
+    out = predictor.forecast(history, 200)
+    assert np.isfinite(out.poses).all()
+    error = np.abs(body.bone_vectors(out.poses)[1] / body.person_bones(history)[:, None] - 1)
+    assert error.mean(-1).max() < 0.01, 'bone lengths within 1 % up to 4 s'
+    assert (out.poses[..., body.ANKLES, 2].min() >= body.lowest_ankle(history).min() - 1e-9)
+
+
+def test_a_person_standing_still_stays_put(predictor, walking):
+    still = augment.hold_still(walking[None, :100], 60, 0.003, np.random.default_rng(0))
+    out = predictor.forecast(still[:, :50], 50)
+    moved = np.linalg.norm(out.poses - still[:, 49:50], axis=-1).mean(-1)[0]
+    assert moved[3] < 0.005 and moved[-1] < 0.025, (
+        f'a still person forecast to move {1000 * moved[3]:.1f} mm at 80 ms, '
+        f'{1000 * moved[-1]:.1f} mm at 1 s')
 
 
 def test_longer_history_uses_latest_frames_and_batches_agree(predictor, walking):
@@ -92,6 +121,40 @@ def test_bad_model_files(tmp_path):
     torch.save({'format': 'something/else'}, other)
     with pytest.raises(ModelFileError, match='is not a'):
         Predictor.load(other)
+
+
+def _rewritten(tmp_path, name, change):
+    """Write the bundled model file with one change to tmp_path / name."""
+    data = torch.load(BUNDLED_MODEL, weights_only=True)
+    change(data)
+    path = tmp_path / name
+    torch.save(data, path)
+    return path
+
+
+@pytest.mark.parametrize('name, change, reason', [
+    ('old.pt', lambda d: d.update(format='symlabel_ros.model/1'), 'retrain it'),
+    ('incomplete.pt', lambda d: [d.pop('joint_names'), d.pop('history_frames')],
+     'incomplete: no history_frames, joint_names'),
+    ('flipped.pt', lambda d: d['state_dict'][next(iter(d['state_dict']))].mul_(-1.5),
+     'corrupted'),
+    ('no_history.pt', lambda d: d.update(history_frames=0), 'history_frames must be'),
+    ('warmup.pt', lambda d: d.update(default_warmup=50), r'default_warmup must be in 0\.\.49'),
+    ('labels.pt', lambda d: d.update(label_names=['standing']), '1 label names'),
+])
+def test_damaged_or_foreign_model_files_are_refused_with_the_reason(tmp_path, name, change,
+                                                                    reason):
+    path = _rewritten(tmp_path, name, change)
+    with pytest.raises(ModelFileError, match=reason) as error:
+        Predictor.load(path)
+    assert str(path) in str(error.value)
+
+
+def test_a_truncated_model_file_is_refused(tmp_path):
+    truncated = tmp_path / 'truncated.pt'
+    truncated.write_bytes(BUNDLED_MODEL.read_bytes()[:-5000])
+    with pytest.raises(ModelFileError, match='truncated'):
+        Predictor.load(truncated)
 
 
 @pytest.mark.parametrize('engine', ['process', 'torch'])

@@ -27,18 +27,38 @@ def test_a_short_run_lowers_the_loss_on_real_data(cmu_root):
     cfg = training.TrainConfig(**TINY)
     scheme = labels.LabelScheme.create('kinematic')
     sampler = training.WindowSampler(sequences, scheme, cfg, np.random.default_rng(0))
-    poses, ids = sampler.batch()
-    assert poses.shape == (8, 100, 51) and ids.shape == (8, 100)
+    inputs, targets, ids = sampler.batch()
+    assert inputs.shape == (8, 50, 51) and targets.shape == (8, 100, 51)
+    assert ids.shape == (8, 100)
     net = SymLabelNet(cfg.net_config(scheme.num_labels))
     optimizer = torch.optim.Adam(net.parameters(), 3e-3)
-    first, _ = training.training_loss(net, poses, ids, cfg)
+    first, _ = training.training_loss(net, inputs, targets, ids, cfg)
     for _ in range(40):
-        loss, parts = training.training_loss(net, poses, ids, cfg)
+        loss, parts = training.training_loss(net, inputs, targets, ids, cfg)
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
     assert loss.item() < 0.7 * first.item()
     assert set(parts) == {'pose', 'f_L', 'f_F'}
+
+
+def test_batches_see_other_bodies_noise_and_idle_people_and_learn_clean_targets(cmu_root):
+    sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
+    scheme = labels.LabelScheme.create('kinematic')
+    cfg = training.TrainConfig(**{**TINY, 'batch_size': 32}, body_scale_range=[0.6, 1.2],
+                               bone_scale=0.15, joint_offset_m=0.025, tilt_max_deg=5.0,
+                               jitter_max_m=0.02, jitter_share=1.0, idle_share=0.5)
+    sampler = training.WindowSampler(sequences, scheme, cfg, np.random.default_rng(0))
+    inputs, targets, ids = (x.numpy() for x in sampler.batch())
+    # Noise on the observed frames the network sees, never on what it should produce.
+    noise = np.abs(inputs - targets[:, :cfg.history]).max(axis=(1, 2))
+    assert np.all(noise > 0.0) and np.all(noise < 0.15)
+    motion = np.abs(np.diff(targets, axis=1)).max(axis=(1, 2))
+    still = motion < 0.01
+    assert 0.2 < still.mean() < 0.8, 'about half the windows are idle people'
+    # Idle people are labelled as the labeler sees them: not walking.
+    walking = scheme.label_names.index('walking')
+    assert (ids[still] != walking).mean() > 0.9
 
 
 def test_mirroring_doubles_the_clips(cmu_root):
@@ -137,16 +157,16 @@ def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'walking']
     scheme = labels.LabelScheme.create('kinematic')
     cfg = training.TrainConfig(**TINY)
-    poses, ids = training.WindowSampler(sequences, scheme, cfg,
-                                        np.random.default_rng(0)).batch()
+    inputs, _, ids = training.WindowSampler(sequences, scheme, cfg,
+                                            np.random.default_rng(0)).batch()
     net = SymLabelNet(cfg.net_config(scheme.num_labels)).eval()
-    assert training.generator_labels(net, poses, ids, cfg) is ids  # the paper's training
+    assert training.generator_labels(net, inputs, ids, cfg) is ids  # the paper's training
     cfg.predicted_label_share = 1.0
-    own = training.generator_labels(net, poses, ids, cfg)
-    _, observed, future = net.forecast(poses[:, :cfg.history], cfg.future, cfg.warmup)
+    own = training.generator_labels(net, inputs, ids, cfg)
+    _, observed, future = net.forecast(inputs, cfg.future, cfg.warmup)
     np.testing.assert_array_equal(own[:, :cfg.history], observed.argmax(-1))
     np.testing.assert_array_equal(own[:, cfg.history:], future.argmax(-1))
     cfg.predicted_label_share = 0.5
-    mixed = training.generator_labels(net, poses, ids, cfg)
+    mixed = training.generator_labels(net, inputs, ids, cfg)
     rows = [(mixed[i] == ids[i]).all() or (mixed[i] == own[i]).all() for i in range(len(ids))]
     assert all(rows)

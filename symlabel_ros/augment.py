@@ -1,0 +1,168 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Transforms of motion windows that real users bring and CMU does not hold.
+
+Other bodies (overall scale, bone lengths, the joint placement of other trackers and
+rigs), other frames (floor height, position, heading, a small tilt), tracker noise,
+other input rates, and people standing idle. Training draws them at random
+(``augment_windows``); the robustness protocol of ``symlabel_eval`` applies each one
+alone to the CMU test split (``symlabel_ros.robustness``).
+
+Every function takes world windows [N, F, 17, 3] (metres, z up) and returns new ones.
+"""
+
+import numpy as np
+
+from symlabel_ros import body
+from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros.resample import RATE_HZ, resample
+from symlabel_ros.skeleton import JOINT_INDEX
+
+# Joints whose placement differs most between trackers and rigs (hip, shoulder, spine,
+# neck and head points); limbs differ mainly in length (``scale_bones``).
+PLACED_JOINTS = tuple(JOINT_INDEX[n] for n in ('r_hip', 'l_hip', 'spine', 'thorax', 'neck',
+                                               'head', 'l_shoulder', 'r_shoulder'))
+
+
+def anchor(windows: np.ndarray, frame: int) -> np.ndarray:
+    """Points [N, 3] to scale and turn about: under the pelvis of ``frame``, on the floor."""
+    point = windows[:, frame, JOINT_INDEX['pelvis']].copy()
+    point[:, 2] = body.floor_height(windows[:, :frame + 1])
+    return point
+
+
+def scale_body(windows: np.ndarray, factor, about: np.ndarray) -> np.ndarray:
+    """Scale whole windows (bodies and paths) by ``factor`` [N] about points [N, 3]."""
+    factor = np.broadcast_to(np.asarray(factor, dtype=float), (len(windows),))
+    about = about[:, None, None]
+    return about + factor[:, None, None, None] * (windows - about)
+
+
+def scale_bones(windows: np.ndarray, factors: np.ndarray) -> np.ndarray:
+    """Scale each bone by ``factors`` [N, 16]: bone directions and pelvis path kept."""
+    lengths = body.person_bones(windows) * factors
+    return body.with_bones(windows, lengths[:, None])
+
+
+def offset_joints(windows: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """
+    Move joints by offsets [N, 17, 3] fixed in each frame's heading-aligned torso frame.
+
+    This is how another tracker or rig places its hip, shoulder or head points: the
+    same body, the points a few centimetres elsewhere on it.
+    """
+    n, f = windows.shape[:2]
+    frame = ModelFrame.from_pose(windows.reshape(n * f, 17, 3))
+    turned = frame.to_world(np.repeat(offsets, f, axis=0)) - frame.origin[:, None]
+    return windows + turned.reshape(windows.shape)
+
+
+def jitter(windows: np.ndarray, sigma, rng: np.random.Generator) -> np.ndarray:
+    """Add white noise of standard deviation ``sigma`` [N] (m) to every coordinate."""
+    sigma = np.broadcast_to(np.asarray(sigma, dtype=float), (len(windows),))
+    return windows + rng.normal(size=windows.shape) * sigma[:, None, None, None]
+
+
+def rotate(windows: np.ndarray, axes: np.ndarray, angles: np.ndarray,
+           about: np.ndarray) -> np.ndarray:
+    """Turn windows by ``angles`` [N] (rad) about unit ``axes`` [N, 3] through ``about``."""
+    k = axes / np.linalg.norm(axes, axis=-1, keepdims=True)
+    cross = np.zeros((len(k), 3, 3))
+    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    cross -= cross.transpose(0, 2, 1)
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    rot = np.eye(3) + s * cross + (1 - c) * cross @ cross       # Rodrigues
+    shifted = (windows - about[:, None, None]).reshape(len(windows), -1, 3)
+    return (shifted @ rot.transpose(0, 2, 1)).reshape(windows.shape) + about[:, None, None]
+
+
+def tilt(windows: np.ndarray, degrees, rng: np.random.Generator,
+         about: np.ndarray) -> np.ndarray:
+    """Tilt windows by ``degrees`` [N] about a random horizontal axis (a tilted sensor)."""
+    heading = rng.uniform(-np.pi, np.pi, len(windows))
+    axes = np.stack([np.cos(heading), np.sin(heading), np.zeros_like(heading)], -1)
+    angles = np.radians(np.broadcast_to(np.asarray(degrees, dtype=float), (len(windows),)))
+    return rotate(windows, axes, angles, about)
+
+
+def hold_still(windows: np.ndarray, frame: int, sway_m: float,
+               rng: np.random.Generator) -> np.ndarray:
+    """
+    People standing idle: the pose of ``frame`` held over each window, swaying slowly.
+
+    The sway is a smooth random drift of the whole body (a few millimetres over seconds),
+    which is how a person standing still moves.
+    """
+    n, f = windows.shape[:2]
+    held = np.repeat(windows[:, frame:frame + 1], f, axis=1)
+    times = np.arange(f) / RATE_HZ
+    periods = rng.uniform(2.0, 6.0, (n, 1, 3))
+    phases = rng.uniform(0, 2 * np.pi, (n, 1, 3))
+    drift = sway_m * np.sin(2 * np.pi * times[None, :, None] / periods + phases)
+    drift[..., 2] *= 0.2                   # people sway sideways more than up and down
+    return held + drift[:, :, None, :]
+
+
+def resampled_input(windows: np.ndarray, observed: int, rate_hz: float,
+                    stamp_jitter_s: float, rng: np.random.Generator) -> np.ndarray:
+    """
+    Observed frames as a tracker at ``rate_hz`` with jittered stamps would deliver them.
+
+    The motion is sampled at the tracker's stamps, then resampled back to 50 Hz by
+    timestamp interpolation as the node does; the last observed frame stays at its time.
+    """
+    out = windows.copy()
+    times = np.arange(observed) / RATE_HZ
+    for i, window in enumerate(windows):
+        stamps = np.arange(times[-1], -1.0 / rate_hz, -1.0 / rate_hz)[::-1]
+        stamps[:-1] += rng.uniform(-stamp_jitter_s, stamp_jitter_s, len(stamps) - 1)
+        stamps = np.unique(np.clip(stamps, 0.0, times[-1]))
+        flat = window[:observed].reshape(observed, -1)
+        sampled = np.stack([np.interp(stamps, times, flat[:, d])
+                            for d in range(flat.shape[1])], -1)
+        segment = resample(stamps, sampled.reshape(-1, 17, 3), RATE_HZ, max_gap=np.inf,
+                           start=0.0)[-1]
+        got = segment.joints[-observed:]
+        out[i, observed - len(got):observed] = got
+    return out
+
+
+def augment_windows(windows: np.ndarray, observed: int, cfg, rng: np.random.Generator):
+    """
+    Random body, frame and stillness changes of training windows [N, F, 17, 3].
+
+    Returns (clean, still): the changed windows and a mask [N] of those turned into
+    idle people. ``cfg`` is a ``training.TrainConfig`` (its augmentation fields).
+    """
+    n = len(windows)
+    about = anchor(windows, observed - 1)
+    still = rng.random(n) < cfg.idle_share
+    if still.any():
+        windows = windows.copy()
+        frames = rng.integers(0, windows.shape[1], still.sum())
+        windows[still] = np.concatenate([
+            hold_still(windows[i:i + 1], k, cfg.idle_sway_m, rng)
+            for i, k in zip(np.flatnonzero(still), frames)])
+    factors = 1.0 + rng.uniform(-cfg.bone_scale, cfg.bone_scale, (n, len(body.BONES)))
+    windows = scale_bones(windows, factors)
+    if cfg.joint_offset_m > 0:
+        offsets = np.zeros((n, 17, 3))
+        offsets[:, PLACED_JOINTS] = rng.normal(size=(n, len(PLACED_JOINTS), 3)) \
+            * cfg.joint_offset_m
+        windows = offset_joints(windows, offsets)
+    low, high = cfg.body_scale_range
+    windows = scale_body(windows, rng.uniform(low, high, n), about)
+    if cfg.tilt_max_deg > 0:
+        windows = tilt(windows, rng.uniform(0, cfg.tilt_max_deg, n), rng, about)
+    return windows, still
+
+
+def noisy_history(windows: np.ndarray, observed: int, cfg,
+                  rng: np.random.Generator) -> np.ndarray:
+    """Tracker jitter on the observed frames of a share of the windows (the input only)."""
+    sigma = np.where(rng.random(len(windows)) < cfg.jitter_share,
+                     rng.uniform(0, cfg.jitter_max_m, len(windows)), 0.0)
+    out = windows.copy()
+    out[:, :observed] = jitter(windows[:, :observed], sigma, rng)
+    return out

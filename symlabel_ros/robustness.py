@@ -1,0 +1,201 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The robustness protocol of ``symlabel_eval --protocol robust``.
+
+Robots meet other people, other trackers and other frames than CMU's one body and one
+floor. This protocol takes the windows of the strided test protocol and applies one
+change at a time (``TRANSFORMS``): the floor moved, the frame moved and turned, a
+tilted sensor, smaller and larger bodies, other bone lengths, the Human3.6M S1 body,
+other trackers' joint placement, tracker jitter, a 30 Hz tracker with jittered stamps,
+and people standing idle. Every method forecasts every changed window; each row is
+scored as the strided protocol is, beside the unchanged split. Errors of scaled bodies
+are scaled back, so that a body 0.7 times the size counts at the reference size.
+"""
+
+from dataclasses import dataclass, replace
+from typing import Callable, Dict, Optional, Sequence
+
+import numpy as np
+
+from symlabel_ros import augment, body, mocap
+from symlabel_ros.skeleton import BONES
+
+SEED = 0
+H36M_NOTE = 'Human3.6M S1 bone lengths (../data/h36m_format/skeleton.json)'
+
+
+@dataclass(frozen=True)
+class Change:
+    """
+    One change of the test windows.
+
+    ``apply(windows, observed, rng)`` returns changed world windows [N, F, 17, 3];
+    ``input_only`` changes only what the method observes (the truth stays clean);
+    ``scale`` is the factor the change scales bodies by (errors are divided by it);
+    ``limit`` the largest ratio of the 1 s error to the unchanged split's that the
+    generalisation issue allows (None: reported, no target).
+    """
+
+    name: str
+    apply: Callable
+    input_only: bool = False
+    scale: float = 1.0
+    kind: str = 'body'       # frame, body, noise or idle
+    limit: Optional[float] = None
+
+
+FRAME_LIMIT, BODY_LIMIT = 1.01, 1.10
+
+
+def _shift(dz: float = 0.0, dxy=(0.0, 0.0), yaw_deg: float = 0.0):
+    def apply(windows, observed, rng):
+        about = np.zeros((len(windows), 3))
+        turned = augment.rotate(windows, np.tile([0.0, 0.0, 1.0], (len(windows), 1)),
+                                np.full(len(windows), np.radians(yaw_deg)), about)
+        return turned + np.array([dxy[0], dxy[1], dz])
+    return apply
+
+
+def _tilt(degrees: float):
+    def apply(windows, observed, rng):
+        return augment.tilt(windows, degrees, rng, augment.anchor(windows, observed - 1))
+    return apply
+
+
+def _scale(factor: float):
+    def apply(windows, observed, rng):
+        return augment.scale_body(windows, factor, augment.anchor(windows, observed - 1))
+    return apply
+
+
+def _bones(share: float):
+    def apply(windows, observed, rng):
+        signs = rng.choice([-1.0, 1.0], (len(windows), len(BONES)))
+        return augment.scale_bones(windows, 1.0 + share * signs)
+    return apply
+
+
+def _h36m_body(skeleton_json):
+    def apply(windows, observed, rng):
+        return body.with_bones(windows, h36m_bones(skeleton_json))
+    return apply
+
+
+def h36m_bones(skeleton_json) -> np.ndarray:
+    """Return the canonical bone lengths [16] (m) of the Human3.6M S1 body."""
+    tree = mocap.h36m_tree(skeleton_json)
+    rest = mocap.forward_kinematics(np.zeros((1, tree.columns)), tree)
+    return body.bone_vectors(mocap.tree_to_canonical(rest, tree))[1][0]
+
+
+def _placement(sigma_m: float):
+    def apply(windows, observed, rng):
+        offsets = np.zeros((len(windows), 17, 3))
+        offsets[:, augment.PLACED_JOINTS] = rng.normal(
+            size=(len(windows), len(augment.PLACED_JOINTS), 3)) * sigma_m
+        return augment.offset_joints(windows, offsets)
+    return apply
+
+
+def _jitter(sigma_m: float):
+    def apply(windows, observed, rng):
+        out = windows.copy()
+        out[:, :observed] = augment.jitter(windows[:, :observed], sigma_m, rng)
+        return out
+    return apply
+
+
+def _tracker(rate_hz: float, stamp_jitter_s: float):
+    def apply(windows, observed, rng):
+        return augment.resampled_input(windows, observed, rate_hz, stamp_jitter_s, rng)
+    return apply
+
+
+def _idle(sway_m: float):
+    def apply(windows, observed, rng):
+        return augment.hold_still(windows, observed - 1, sway_m, rng)
+    return apply
+
+
+def _noisy_idle(sway_m: float, jitter_m: float):
+    """Idle people seen through a noisy tracker: (noisy history, clean truth) windows."""
+    def apply(windows, observed, rng):
+        still = augment.hold_still(windows, observed - 1, sway_m, rng)
+        still[:, :observed] = augment.jitter(still[:, :observed], jitter_m, rng)
+        return still
+    return apply
+
+
+def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
+    """List the changes of the protocol in report order (H3.6M's body if given)."""
+    out = [
+        Change('floor +1.0 m', _shift(dz=1.0), kind='frame', limit=FRAME_LIMIT),
+        Change('floor -1.0 m', _shift(dz=-1.0), kind='frame', limit=FRAME_LIMIT),
+        Change('moved 5 m, turned 90 deg', _shift(dxy=(5.0, -2.0), yaw_deg=90.0),
+               kind='frame', limit=FRAME_LIMIT),
+        Change('tilted 5 deg', _tilt(5.0), limit=BODY_LIMIT),
+        Change('body scale 0.7', _scale(0.7), scale=0.7, limit=BODY_LIMIT),
+        Change('body scale 1.15', _scale(1.15), scale=1.15, limit=BODY_LIMIT),
+        Change('each bone +-15 %', _bones(0.15), limit=BODY_LIMIT),
+        Change('joint placement (3 cm)', _placement(0.03)),
+        Change('jitter 15 mm (history)', _jitter(0.015), input_only=True, kind='noise',
+               limit=BODY_LIMIT),
+        Change('30 Hz input, 5 ms stamp jitter', _tracker(30.0, 0.005), input_only=True,
+               kind='noise'),
+        Change('idle (held pose, 5 mm sway)', _idle(0.005), kind='idle'),
+        Change('idle (held pose, 2 cm sway, 5 mm jitter)', _noisy_idle(0.02, 0.005),
+               kind='idle'),
+    ]
+    if h36m_skeleton:
+        out.insert(7, Change('H3.6M S1 body', _h36m_body(h36m_skeleton)))
+    return out
+
+
+def changed_windows(change: Change, observed: np.ndarray, future: np.ndarray,
+                    seed: int = SEED):
+    """Apply a change to test windows: (observed, future) as the method and score see them."""
+    windows = np.concatenate([observed, future], axis=1)
+    changed = change.apply(windows, observed.shape[1], np.random.default_rng(seed))
+    t = observed.shape[1]
+    truth = windows[:, t:] if change.input_only else changed[:, t:]
+    return changed[:, :t], truth
+
+
+def scaled_back(joints: np.ndarray, observed: np.ndarray, change: Change) -> np.ndarray:
+    """Undo a change's body scale about the last observed pelvis on the floor."""
+    if change.scale == 1.0:
+        return joints
+    about = augment.anchor(observed, observed.shape[1] - 1)
+    return augment.scale_body(joints, 1.0 / change.scale, about)
+
+
+def run(test_set, methods: Dict[str, object], forecast, score,
+        h36m_skeleton: Optional[str] = None, log=None) -> Dict:
+    """
+    Score every method on every change; ``forecast`` and ``score`` are the evaluation's.
+
+    Returns {change name: {'kind', 'methods': {method: score entry}}}, the unchanged
+    split first (as 'none').
+    """
+    rows = {}
+    for change in [Change('none', lambda w, o, r: w, kind='none')] + list(
+            transforms(h36m_skeleton)):
+        observed, truth = changed_windows(change, test_set.observed, test_set.future)
+        changed = replace(test_set, observed=scaled_back(observed, observed, change),
+                          future=scaled_back(truth, observed, change))
+        entries = {}
+        for name, method in methods.items():
+            poses = forecast(method, observed, test_set.protocol.future_frames)
+            entries[name], _ = score(scaled_back(poses, observed, change), changed)
+        rows[change.name] = {'kind': change.kind, 'limit': change.limit, 'methods': entries}
+        if log is not None:
+            log(f'robust: {change.name} done')
+    return rows
+
+
+def ratios(rows: Dict, method: str, frame: str, index: int = -1) -> Dict[str, float]:
+    """Each change's error at horizon ``index`` divided by the unchanged split's."""
+    base = rows['none']['methods'][method][frame][index]
+    return {name: row['methods'][method][frame][index] / base
+            for name, row in rows.items() if name != 'none'}

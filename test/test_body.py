@@ -1,0 +1,149 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The person frame: what the network sees does not depend on the frame or the body."""
+
+import numpy as np
+import pytest
+
+from symlabel_ros import augment, body, dataset, skeleton
+
+
+@pytest.fixture(scope='module')
+def histories(cmu_root):
+    """Observed 50-frame windows of a walker, a jumper and a soccer player."""
+    sequences = {s.name: s.joints for s in dataset.load_cmu(cmu_root, 'test')}
+    return np.stack([sequences['walking_1'][:50], sequences['jumping_1'][100:150],
+                     sequences['soccer_1'][150:200]])
+
+
+def _turn_and_move(windows, yaw, shift):
+    axes = np.tile([0.0, 0.0, 1.0], (len(windows), 1))
+    turned = augment.rotate(windows, axes, np.full(len(windows), yaw),
+                            np.zeros((len(windows), 3)))
+    return turned + np.asarray(shift)
+
+
+def test_reference_body_is_the_cmu_body(cmu_root):
+    joints = np.concatenate([s.joints for s in dataset.load_cmu(cmu_root, 'train')])
+    measured = np.median(skeleton.bone_lengths(joints), axis=0)
+    twin = skeleton.MIRROR_INDEX[[c for _, c in skeleton.BONES]]
+    order = [[c for _, c in skeleton.BONES].index(t) for t in twin]
+    symmetric = 0.5 * (measured + measured[order])
+    np.testing.assert_allclose(body.REFERENCE_BONES, symmetric, atol=1e-3)
+
+
+@pytest.mark.parametrize('yaw, shift', [(0.0, (0.0, 0.0, 1.5)), (0.0, (0.0, 0.0, -0.9)),
+                                        (1.3, (5.0, -2.0, 0.0)), (-2.8, (-1.0, 30.0, 0.4))])
+def test_the_frame_does_not_change_what_the_network_sees(histories, yaw, shift):
+    moved = _turn_and_move(histories, yaw, shift)
+    a = body.PersonFrame.from_history(histories).to_model(histories)
+    b = body.PersonFrame.from_history(moved).to_model(moved)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+@pytest.mark.parametrize('scale', [0.6, 0.8, 1.2])
+def test_a_smaller_or_larger_body_is_seen_as_the_reference_body(histories, scale):
+    scaled = augment.scale_body(histories, scale, np.array([[1.0, 2.0, -0.5]] * 3))
+    a = body.PersonFrame.from_history(histories).to_model(histories)
+    b = body.PersonFrame.from_history(scaled).to_model(scaled)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_every_body_reaches_the_network_on_the_reference_bones(histories):
+    factors = np.random.default_rng(0).uniform(0.85, 1.15, (3, 16))
+    other = augment.scale_bones(histories, factors)
+    local = body.PersonFrame.from_history(other).to_model(other)
+    lengths = body.bone_vectors(local)[1]
+    np.testing.assert_allclose(lengths, np.broadcast_to(body.REFERENCE_BONES, lengths.shape),
+                               atol=1e-9)
+
+
+def test_forecasts_come_back_on_the_persons_own_bones(histories):
+    other = augment.scale_bones(histories, np.full((3, 16), 1.1))
+    frame = body.PersonFrame.from_history(other)
+    world = frame.to_world(frame.to_model(other))
+    np.testing.assert_allclose(body.bone_vectors(world)[1],
+                               np.broadcast_to(frame.bones[:, None], (3, 50, 16)), atol=1e-9)
+    # Directions and the pelvis path survive the round trip.
+    np.testing.assert_allclose(world[:, :, 0], other[:, :, 0], atol=1e-9)
+    np.testing.assert_allclose(body.bone_vectors(world)[0], body.bone_vectors(other)[0],
+                               atol=1e-9)
+
+
+def test_floor_comes_from_the_ankles_not_from_z_zero(histories):
+    raised = histories + np.array([0.0, 0.0, 0.9])
+    np.testing.assert_allclose(body.floor_height(raised), body.floor_height(histories) + 0.9)
+    frame = body.PersonFrame.from_history(raised)
+    np.testing.assert_allclose(frame.rigid.origin[:, 2], body.floor_height(raised))
+    # CMU ankles stand about 5-10 cm above CMU's floor.
+    assert np.all(np.abs(body.floor_height(histories) - 0.07) < 0.06)
+
+
+def test_a_still_forecast_starts_exactly_at_the_observed_pose(histories):
+    noisy = augment.jitter(histories, 0.01, np.random.default_rng(1))
+    frame = body.PersonFrame.from_history(noisy)
+    local = frame.to_model(noisy)
+    held = np.repeat(local[:, -1:], 100, axis=1)
+    future = body.forecast_to_world(frame, noisy, local, held)
+    np.testing.assert_allclose(future[:, 0], noisy[:, -1], atol=1e-9)
+    # Then it settles onto the person's median bones.
+    np.testing.assert_allclose(body.bone_vectors(future[:, -1])[1], frame.bones, atol=1e-3)
+
+
+def test_forecast_feet_never_go_below_the_observed_lowest_ankle(histories):
+    frame = body.PersonFrame.from_history(histories)
+    local = frame.to_model(histories)
+    sunk = local[:, -1:].repeat(20, axis=1)
+    sunk[:, :, :, 2] -= np.linspace(0, 0.5, 20)[None, :, None]
+    future = body.forecast_to_world(frame, histories, local, sunk)
+    lowest = future[..., body.ANKLES, 2].min(-1)
+    assert np.all(lowest >= body.lowest_ankle(histories)[:, None] - 1e-9)
+
+
+def test_long_forecasts_settle_and_never_run_away(histories):
+    frame = body.PersonFrame.from_history(histories)
+    local = frame.to_model(histories)
+    # A network that runs away: the pelvis accelerates to 20 m/s, the pose twists.
+    runaway = np.repeat(local[:, -1:], 200, axis=1)
+    times = np.arange(1, 201) * 0.02
+    runaway[..., 0] += (5.0 * times ** 2)[None, :, None]
+    runaway[..., 1:, 1] += (0.3 * times)[None, :, None]
+    settled = body.settle(runaway, local)
+    np.testing.assert_allclose(settled[:, :40, 1:] - settled[:, :40, :1],
+                               runaway[:, :40, 1:] - runaway[:, :40, :1], atol=1e-12)
+    steps = np.linalg.norm(np.diff(settled[:, :, 0, :2], axis=1), axis=-1)
+    observed = np.linalg.norm(np.diff(local[:, :, 0, :2], axis=1), axis=-1).max(1)
+    limit = np.maximum(body.SPEED_MARGIN * observed, body.MIN_SPEED_M_S * 0.02)
+    assert np.all(steps <= limit[:, None] + 1e-9)
+    # At 4 s the pose has gone most of the way to the observed mean pose.
+    mean_pose = (local - local[:, :, :1]).mean(1)
+    left = np.exp(-(4.0 - body.TRAINED_HORIZON_S) / body.SETTLE_S)
+    np.testing.assert_allclose(settled[:, -1] - settled[:, -1, :1] - mean_pose,
+                               left * (runaway[:, -1] - runaway[:, -1, :1] - mean_pose),
+                               atol=1e-9)
+    assert left < 0.25
+    # Up to the trained horizon nothing changes.
+    short = runaway[:, :50]
+    assert body.settle(short, local) is short
+
+
+def test_people_standing_still_are_told_from_people_moving(histories):
+    moving = body.stillness_gate(histories)
+    assert np.all(moving == 1.0), 'walking, jumping and playing soccer move'
+    rng = np.random.default_rng(0)
+    still = augment.hold_still(histories, 49, 0.005, rng)
+    assert np.all(body.stillness_gate(augment.jitter(still, 0.003, rng)) == 0.0)
+    frame = body.PersonFrame.from_history(still)
+    local = frame.to_model(still)
+    wandering = local[:, -1:] + np.linspace(0, 1, 50)[None, :, None, None]  # 1 m in 1 s
+    future = body.forecast_to_world(frame, still, local, wandering)
+    np.testing.assert_allclose(future, np.repeat(still[:, -1:], 50, axis=1), atol=1e-9)
+
+
+def test_observing_a_history_is_the_frame_and_the_history_in_it(histories):
+    noisy = augment.jitter(histories, 0.01, np.random.default_rng(2))
+    frame, local = body.PersonFrame.observe(noisy)
+    np.testing.assert_allclose(local, frame.to_model(noisy), atol=1e-12)
+    again = body.PersonFrame.from_history(noisy)
+    np.testing.assert_allclose(again.bones, frame.bones)
+    np.testing.assert_allclose(again.rigid.origin, frame.rigid.origin)
