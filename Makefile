@@ -129,6 +129,9 @@ eval: venv
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol robust \
 		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
 		--json results/eval_robust.json --markdown results/eval_robust.md
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol collision \
+		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--json results/eval_collision.json --markdown results/eval_collision.md
 
 model-card: venv
 	$(ROS_ENV) $(BIN)/python -m symlabel_ros.model_card --data $(DATA) \

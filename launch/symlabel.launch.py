@@ -1,9 +1,10 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Launch the symlabel node with its parameter file, and RViz2 on request.
+Launch the symlabel node with its parameter file; the guard and RViz2 on request.
 
   ros2 launch symlabel_ros symlabel.launch.py skeletons:=/body_tracking_data rviz:=true
+  ros2 launch symlabel_ros symlabel.launch.py guard:=true guard_config:=my_robot.yaml
 
 An empty input_format, horizon or warmup keeps the value of the config file (warmup:
 else the model's own default). rviz:=true where RViz2 is not installed is refused before
@@ -41,6 +42,11 @@ def _arguments(share: str):
                               description='use /clock time (rosbag play --clock)'),
         DeclareLaunchArgument('rviz', default_value='false',
                               description='start RViz2 with config/symlabel.rviz'),
+        DeclareLaunchArgument('guard', default_value='false',
+                              description='start symlabel_guard on the forecast'),
+        DeclareLaunchArgument('guard_config',
+                              default_value=os.path.join(share, 'config', 'guard.yaml'),
+                              description='parameter file of the guard (robot geometry)'),
     ]
 
 
@@ -70,6 +76,12 @@ def _nodes(context, share: str):
              parameters=[LaunchConfiguration('config'), overrides],
              remappings=[('skeletons', LaunchConfiguration('skeletons'))]),
     ]
+    if LaunchConfiguration('guard').perform(context).lower() in ('true', '1'):
+        nodes.append(Node(package=PACKAGE, executable='symlabel_guard',
+                          name='symlabel_guard', output='screen',
+                          parameters=[LaunchConfiguration('guard_config'),
+                                      {'use_sim_time': overrides['use_sim_time']}],
+                          remappings=[('forecast', 'symlabel/forecast/points')]))
     if LaunchConfiguration('rviz').perform(context).lower() in ('true', '1'):
         _require_rviz2()  # before any node starts: a failed RViz would orphan the node
         nodes.append(Node(package='rviz2', executable='rviz2', name='rviz2', output='screen',

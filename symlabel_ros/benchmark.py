@@ -55,7 +55,7 @@ from symlabel_ros.resample import RATE_HZ
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / 'shared' / 'data' / 'cmu_mocap'
 # Not results/: that is the tracked report, which make bench rewrites on purpose.
 OUTPUT = Path('bench_output')
-SECTIONS = ('predictor', 'node', 'accuracy')
+SECTIONS = ('predictor', 'guard', 'node', 'accuracy')
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
                'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
 # A half-width network (random weights): what a smaller model would gain.
@@ -536,7 +536,8 @@ def _node_figures(sent, clouds, diagnostics, diag_start, measure_from_ns, wall):
            'forecast_messages': len(measured),
            'forecasts_per_s': round(len(measured) / wall, 2),
            'person_forecasts_per_s': round(
-               sum(width for *_, width in measured) / (17 * 50) / wall, 2),
+               # 17 joints of the current pose and of 50 forecast frames (1 s) a person
+               sum(width for *_, width in measured) / (17 * 51) / wall, 2),
            'inputs_forecast_share': round(len(measured) / max(inputs, 1), 4)}
     if published:
         out['latency_to_publication'] = _percentiles(published)
@@ -568,6 +569,39 @@ def _node_figures(sent, clouds, diagnostics, diag_start, measure_from_ns, wall):
 
 
 # --------------------------------------------------------------------------- accuracy
+
+def guard_section(motion: np.ndarray, persons: Sequence[int], repeats: int) -> Dict:
+    """
+    Milliseconds the guard's assessment adds per forecast cloud (``collision.assess``).
+
+    Real walking as the forecaster publishes it (the current pose and 1 s of frames per
+    person), against 10 robot parts (5 spheres and 5 capsules) 1-2 m from the people.
+    """
+    from symlabel_ros.collision import assess, GuardLimits, RobotGeometry
+    rng = np.random.default_rng(0)
+    spheres = np.concatenate([rng.uniform(-1, 1, (5, 3)) + [1.5, 0, 1], np.full((5, 1), 0.1)],
+                             1)
+    ends = rng.uniform(-1, 1, (5, 6)) + [1.5, 0, 1, 1.5, 0, 1]
+    robot = RobotGeometry.from_flat(spheres.ravel(), np.concatenate(
+        [ends, np.full((5, 1), 0.05)], 1).ravel())
+    limits, times = GuardLimits(), np.arange(51) / RATE_HZ
+    rows = []
+    for count in persons:
+        poses = motion[:count, :51]                          # [P, 51, 17, 3]
+        points = poses.reshape(-1, 3)
+        args = (points, np.tile(np.repeat(times, 17), count), np.repeat(np.arange(count),
+                                                                     51 * 17),
+                np.tile(np.arange(17), count * 51), robot, limits)
+        for _ in range(5):
+            assess(*args)
+        elapsed = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            assess(*args)
+            elapsed.append((time.perf_counter() - start) * 1000.0)
+        rows.append({'persons': count, 'robot_parts': robot.parts, **_percentiles(elapsed)})
+    return {'rows': rows}
+
 
 def accuracy_section(data, model_path=None, stride: Optional[int] = None,
                      eval_json=None, log=print) -> Dict:
@@ -711,6 +745,15 @@ def markdown(results: Dict) -> str:
         out += ['', f'Targets: 4 persons with no input skipped and p99 under '
                 f'{NODE_P99_TARGET_MS:g} ms; 8 persons degrade gracefully; node RSS under '
                 f'{NODE_RSS_TARGET_MB:g} MB.', '']
+    guard = results.get('guard')
+    if guard:
+        out += ['## Guard: milliseconds per forecast cloud (`collision.assess`)', '',
+                'The current pose and 1 s of forecast frames per person against 10 robot '
+                'parts (5 spheres, 5 capsules). Target: p99 at most 1 ms for 8 persons.', '',
+                '| persons | robot parts | median | p99 |', '|---:|---:|---:|---:|']
+        out += [f'| {r["persons"]} | {r["robot_parts"]} | {r["median_ms"]:.3f} | '
+                f'{r["p99_ms"]:.3f} |' for r in guard['rows']]
+        out.append('')
     accuracy = results.get('accuracy')
     if accuracy:
         report = accuracy['report']
@@ -802,6 +845,8 @@ def main(argv=None) -> int:
             models, motion, persons, _numbers(args.horizons, float), _numbers(args.threads),
             args.repeats, args.reference_repeats, args.max_case_seconds, log)
         del models
+    if 'guard' in sections:
+        results['guard'] = guard_section(motion, persons, args.repeats)
     if 'node' in sections:
         parameters = {'model_path': args.model} if args.model else {}
         results['node'] = {'runs': []}

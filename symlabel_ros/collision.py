@@ -80,18 +80,63 @@ class RobotGeometry:
 
     def distances(self, points: np.ndarray) -> np.ndarray:
         """Distances [N, parts] from points [N, 3] to each part's surface (< 0 inside)."""
-        points = np.asarray(points, dtype=float).reshape(-1, 3)
-        out = [np.linalg.norm(points[:, None] - self.spheres[None, :, :3], axis=-1)
-               - self.spheres[None, :, 3]]
+        return self._surface_distances(points).T
+
+    def _surface_distances(self, points: np.ndarray) -> np.ndarray:
+        """
+        Distances [parts, N] from points [N, 3] to each part's surface.
+
+        Squared distances are expanded into dot products (|p - c|^2 = p.p - 2 c.p + c.c),
+        so that every part costs one matrix product over all points, and worked in place
+        in float32 about the robot's centre (exact to 0.1 mm within 20 m of it); parts
+        run along the first axis, so that reductions over them are row operations.
+        """
+        centre = self._centre
+        p = np.ascontiguousarray((np.asarray(points, dtype=float).reshape(-1, 3)
+                                  - centre).T, dtype=np.float32)
+        squares = np.einsum('ij,ij->j', p, p)
+        rows = []
+        if len(self.spheres):
+            centres = (self.spheres[:, :3] - centre).astype(np.float32)
+            rows.append(_squared_from(centres, p, squares))
         if len(self.capsules):
-            a, b = self.capsules[:, :3], self.capsules[:, 3:6]
-            ab = b - a
-            length2 = np.maximum((ab * ab).sum(-1), 1e-12)
-            along = np.clip(((points[:, None] - a[None]) * ab[None]).sum(-1) / length2, 0, 1)
-            nearest = a[None] + along[..., None] * ab[None]
-            out.append(np.linalg.norm(points[:, None] - nearest, axis=-1)
-                       - self.capsules[None, :, 6])
-        return np.concatenate(out, axis=1)
+            a = (self.capsules[:, :3] - centre).astype(np.float32)
+            ab = (self.capsules[:, 3:6] - self.capsules[:, :3]).astype(np.float32)
+            length2 = np.maximum((ab * ab).sum(1), 1e-12)[:, None]
+            along = ab @ p
+            along -= (a * ab).sum(1)[:, None]                            # (p - a).ab
+            t = np.clip(along / length2, 0.0, 1.0)
+            to_segment = _squared_from(a, p, squares)                     # |p - a|^2
+            to_segment -= 2.0 * t * along
+            to_segment += t * t * length2
+            rows.append(to_segment)
+        out = np.concatenate(rows)
+        np.maximum(out, 0.0, out=out)
+        np.sqrt(out, out=out)
+        out -= np.concatenate([self.spheres[:, 3], self.capsules[:, 6]])[:, None].astype(
+            np.float32)
+        return out
+
+    @property
+    def _centre(self) -> np.ndarray:
+        """The mean of the parts' ends: the origin of the float32 arithmetic."""
+        ends = np.concatenate([self.spheres[:, :3], self.capsules[:, :3],
+                               self.capsules[:, 3:6]])
+        return ends.mean(0) if len(ends) else np.zeros(3)
+
+    def nearest(self, points: np.ndarray):
+        """Distances [parts, N] of points [N, 3], and each point's nearest one [N]."""
+        distances = self._surface_distances(points)
+        return distances, distances.min(axis=0).astype(float)
+
+
+def _squared_from(centres: np.ndarray, p: np.ndarray, squares: np.ndarray) -> np.ndarray:
+    """|p - c|^2 [C, N] for centres [C, 3] and points p [3, N] with p.p = squares [N]."""
+    out = centres @ p
+    out *= -2.0
+    out += squares
+    out += (centres * centres).sum(1)[:, None]
+    return out
 
 
 @dataclass(frozen=True)
@@ -167,24 +212,27 @@ def assess(points: np.ndarray, times: np.ndarray, persons: np.ndarray, joints: n
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     times, persons, joints = (np.asarray(x).reshape(-1) for x in (times, persons, joints))
     inside = times <= limits.lookahead + 1e-9
-    points, times, persons, joints = points[inside], times[inside], persons[inside], \
-        joints[inside]
+    if not inside.all():
+        points, times, persons, joints = (x[inside] for x in (points, times, persons, joints))
     if not len(points) or not robot.parts:
         return Assessment({}, float('inf'), float('inf'), 1.0)
-    distances = robot.distances(points)
-    nearest_part = distances.argmin(1)
-    nearest = distances[np.arange(len(points)), nearest_part]
+    if np.any(persons[1:] < persons[:-1]):          # the forecaster sends persons in order
+        order = np.argsort(persons, kind='stable')
+        points, times, persons, joints = (x[order] for x in (points, times, persons, joints))
+    distances, nearest = robot.nearest(points)
     scales = 1.0 - limits.urgency(times) * (1.0 - limits.ramp(nearest))
+    contact = np.where(nearest < limits.stop_distance, times, np.inf)
+    starts = np.flatnonzero(np.r_[True, persons[1:] != persons[:-1]])
+    ends = np.r_[starts[1:], len(persons)]
+    lowest_scale = np.minimum.reduceat(scales, starts)
+    first_contact = np.minimum.reduceat(contact, starts)
     risks = {}
-    for person in np.unique(persons):
-        mine = np.flatnonzero(persons == person)
-        best = mine[nearest[mine].argmin()]
-        contact = times[mine][nearest[mine] < limits.stop_distance]
-        risks[int(person)] = PersonRisk(
-            int(person), float(nearest[best]), float(times[best]),
-            float(contact.min()) if len(contact) else float('inf'),
-            names[int(joints[best])], robot.part_name(int(nearest_part[best])),
-            points[best].copy(), float(scales[mine].min()))
+    for k, (start, end) in enumerate(zip(starts, ends)):
+        best = start + int(nearest[start:end].argmin())
+        risks[int(persons[start])] = PersonRisk(
+            int(persons[start]), float(nearest[best]), float(times[best]),
+            float(first_contact[k]), names[int(joints[best])],
+            robot.part_name(int(distances[:, best].argmin())), points[best].copy(),
+            float(lowest_scale[k]))
     return Assessment(risks, min(r.min_distance for r in risks.values()),
-                      min(r.time_to_contact for r in risks.values()),
-                      min(r.speed_scale for r in risks.values()))
+                      float(first_contact.min()), float(lowest_scale.min()))

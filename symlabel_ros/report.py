@@ -237,8 +237,31 @@ def markdown(summary: Dict) -> str:
               '| ---: | ---: | --- | ---: |']
     lines += [f'| {w["person"]} | {w["stamp"]:.2f} | {w["label"]} | {w["mpjpe_mm"]:.1f} |'
               for w in summary['worst']]
+    if 'collision' in summary:
+        lines += _collision_markdown(summary['collision'])
     lines += [''] + [f'![{name}]({name})' for name in summary['plots']]
     return '\n'.join(lines) + '\n'
+
+
+def _collision_markdown(collision: Dict) -> List[str]:
+    """Render the guard's view of the recording (``symlabel_bag analyze --robot``)."""
+    limits = collision['limits']
+    lines = ['', '## Collision anticipation (the guard)', '',
+             f'Robot of {collision["robot_parts"]} parts from {collision["robot_file"]}; stop '
+             f'{limits["stop_distance"]} m, slow {limits["slow_distance"]} m, look-ahead '
+             f'{limits["lookahead"]} s. An event: the person came within the slow distance; '
+             'its lead: how long the guard had warned then. A false alarm: a warning after '
+             'which the person stayed outside the slow distance for the look-ahead.', '',
+             '| person | events | median lead (s) | warned >= 0.4 s ahead | false alarms '
+             '(share of warnings) | contacts | stopped before contact |',
+             '| --- | ---: | ---: | ---: | ---: | ---: | ---: |']
+    rows = dict(collision['persons'], all=collision['all'])
+    for name, row in rows.items():
+        lines.append(f'| {name} | {row["events"]} | {_fmt(row["median_lead_s"], ".2f")} | '
+                     f'{_fmt(row["warned_0_4_s_ahead"], ".2f")} | '
+                     f'{row["false_alarm_share"]:.2f} | {row["contacts"]} | '
+                     f'{row["stopped_before_contact"]} |')
+    return lines + ['', f'![separation]({collision["plot"]})']
 
 
 def _grouped_markdown(title: str, groups: List[Dict], overall: List[Dict]) -> List[str]:

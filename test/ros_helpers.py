@@ -126,6 +126,16 @@ def ros_context(domain_id: int):
         context.try_shutdown()
 
 
+def spin_until(executor, predicate, timeout: float, step: float = 0.02) -> bool:
+    """Spin an executor until predicate() holds; False after timeout seconds."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        executor.spin_once(timeout_sec=step)
+    return True
+
+
 class Probe:
     """A test node that feeds the skeleton topic and records every output."""
 
@@ -147,12 +157,7 @@ class Probe:
 
     def spin_until(self, predicate, timeout: float) -> bool:
         """Spin until predicate() holds; False after timeout seconds."""
-        deadline = time.monotonic() + timeout
-        while not predicate():
-            if time.monotonic() > deadline:
-                return False
-            self.executor.spin_once(timeout_sec=0.02)
-        return True
+        return spin_until(self.executor, predicate, timeout)
 
     def spin_for(self, seconds: float):
         self.spin_until(lambda: False, seconds)

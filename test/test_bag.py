@@ -117,8 +117,9 @@ def test_analyze_writes_what_the_node_publishes(analysed, predictor):
     assert Time.from_msg(cloud.header.stamp).nanoseconds == expected[0]
     assert cloud.header.frame_id == 'world'
     points = messages.cloud_array(cloud)
-    assert len(points) == 50 * 17 and set(points['person']) == {0}
-    np.testing.assert_allclose(np.unique(points['t']), np.arange(1, 51) * 0.02, atol=1e-6)
+    assert len(points) == 51 * 17 and set(points['person']) == {0}
+    # The current pose (t = 0), then the forecast frames.
+    np.testing.assert_allclose(np.unique(points['t']), np.arange(0, 51) * 0.02, atol=1e-6)
     trajectory = topics[f'{bag.NODE}/forecast/trajectory'][0][1]
     assert len(trajectory.points) == 50 and trajectory.joint_names[0] == '0/pelvis'
     line = topics[f'{bag.NODE}/labels'][0][1]
@@ -207,7 +208,7 @@ def test_analyze_two_k4a_persons_from_mcap_with_stride(tmp_path):
     assert all(set(messages.cloud_array(c)['person']) == {1, 2} for c in clouds)
     pelvis = messages.cloud_array(clouds[0])
     pelvis = pelvis[pelvis['joint'] == JOINT_INDEX['pelvis']]
-    assert len(pelvis) == 2 * 25
+    assert len(pelvis) == 2 * (1 + 25)
 
 
 def test_outputs_choose_the_forecast_bags_topics(walking_bag, tmp_path, capsys):
@@ -320,3 +321,31 @@ def test_a_malformed_message_in_a_bag_is_counted_not_fatal(tmp_path):
     assert summary['input_problems'] == {messages.MALFORMED_MESSAGE: 1}
     assert summary['input_messages'] == len(stream.times) + 1
     assert summary['forecasts'] > 0
+
+
+def test_analyze_with_a_robot_reports_the_guards_warnings(walking_bag, tmp_path):
+    """A robot sphere where the walker ends up: the guard warns before they arrive."""
+    clip = data.load_demo_clip().joints
+    end = clip[-20, JOINT_INDEX['pelvis']]
+    robot = tmp_path / 'robot.yaml'
+    robot.write_text('/**:\n  ros__parameters:\n'
+                     f'    spheres: [{end[0]:.3f}, {end[1]:.3f}, 1.0, 0.15]\n'
+                     '    stop_distance: 0.3\n    slow_distance: 1.0\n')
+    out = tmp_path / 'out'
+    assert bag.main(['analyze', str(walking_bag), '--output', str(out), '--stride', '2',
+                     '--robot', str(robot)]) == 0
+    summary = json.loads((out / 'report.json').read_text())
+    collision = summary['collision']
+    assert collision['robot_parts'] == 1 and collision['limits']['slow_distance'] == 1.0
+    overall = collision['all']
+    assert overall['events'] == 1 and overall['median_lead_s'] >= 0.4
+    assert (out / bag.SEPARATION_PLOT).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert '## Collision anticipation' in (out / 'report.md').read_text()
+
+
+def test_a_robot_file_without_geometry_shape_is_refused(walking_bag, tmp_path, capsys):
+    robot = tmp_path / 'robot.yaml'
+    robot.write_text('spheres: [1.0, 2.0]\n')
+    assert bag.main(['analyze', str(walking_bag), '--output', str(tmp_path / 'out'),
+                     '--robot', str(robot)]) == bag.EXIT_BAD_INPUT
+    assert 'spheres need 4 numbers' in capsys.readouterr().err

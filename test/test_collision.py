@@ -7,6 +7,8 @@ import pytest
 
 from symlabel_ros.collision import assess, GeometryError, GuardLimits, RobotGeometry
 
+# Distances are float32 about the robot's centre: exact to far better than 0.1 mm here.
+EXACT = 1e-4
 LIMITS = GuardLimits(stop_distance=0.3, slow_distance=1.0, lookahead=1.0, reaction_time=0.25,
                      far_weight=0.5)
 
@@ -22,14 +24,14 @@ def test_distances_to_sphere_and_capsule_surfaces():
                                [[1.5, np.hypot(2, 2) - 0.1],
                                 [-0.3, 2.0 - 0.1],
                                 [np.hypot(2, 1) - 0.5, 0.9],
-                                [np.hypot(2, 2) - 0.5, 0.9]])
+                                [np.hypot(2, 2) - 0.5, 0.9]], atol=EXACT)
 
 
 def test_link_points_become_capsules():
     robot = RobotGeometry.from_link_points([[0, 0, 0], [0, 0, 1], [1, 0, 1]], 0.05)
     assert robot.parts == 2
     np.testing.assert_allclose(robot.distances([[0.5, 0, 1.5]]), [[np.hypot(0.5, 0.5) - 0.05,
-                                                                   0.45]])
+                                                                   0.45]], atol=EXACT)
 
 
 @pytest.mark.parametrize('spheres, capsules', [([0, 0, 1], []), ([], [0] * 6),
@@ -54,7 +56,7 @@ def test_far_person_reads_clear():
     out = assess(*_walker(3.0, 0.5, TIMES), ROBOT, LIMITS)
     assert out.speed_scale == 1.0 and out.state == 'clear'
     assert out.time_to_contact == np.inf
-    assert out.min_distance == pytest.approx(3.0 - 0.5 - 0.1)
+    assert out.min_distance == pytest.approx(3.0 - 0.5 - 0.1, abs=EXACT)
 
 
 def test_approaching_walker_slows_and_has_a_time_to_contact():
@@ -64,12 +66,13 @@ def test_approaching_walker_slows_and_has_a_time_to_contact():
     assert out.time_to_contact == pytest.approx(0.8)    # the first 20 ms frame inside
     risk = out.persons[1]
     assert risk.joint == 'pelvis' and risk.part == 'sphere 0'
-    assert risk.min_distance == pytest.approx(1.5 - 1.4 - 0.1)
+    assert risk.min_distance == pytest.approx(1.5 - 1.4 - 0.1, abs=EXACT)
     # The documented law, worked by hand: the lowest 1 - w(t) (1 - ramp(d(t))).
     d = 1.5 - 1.4 * TIMES - 0.1
     ramp = np.clip((d - 0.3) / 0.7, 0, 1)
     w = 1 - 0.5 * np.clip((TIMES - 0.25) / 0.75, 0, 1)
-    assert out.speed_scale == pytest.approx((1 - w * (1 - ramp)).min(), abs=1e-12)
+    assert out.speed_scale == pytest.approx((1 - w * (1 - ramp)).min(), abs=EXACT / 0.7)
+    assert out.persons[1].time_to_contact == pytest.approx(0.8)
     assert 0.36 < out.speed_scale < 0.37
 
 
@@ -95,7 +98,7 @@ def test_several_persons_and_the_lookahead():
     merged = [np.concatenate(x) for x in zip(a, b)]
     out = assess(*merged, ROBOT, LIMITS)
     assert set(out.persons) == {1, 2} and out.persons[2].joint == 'l_wrist'
-    assert out.min_distance == pytest.approx(1.1)
+    assert out.min_distance == pytest.approx(1.1, abs=EXACT)
     assert out.speed_scale == 1.0
     late = _walker(1.2, 1.0, np.array([0.0, 1.5]))
     assert assess(*late, ROBOT, LIMITS).speed_scale == 1.0, 'past the look-ahead'
@@ -105,3 +108,48 @@ def test_nobody_in_view_is_clear():
     empty = np.zeros((0, 3)), np.zeros(0), np.zeros(0, int), np.zeros(0, int)
     out = assess(*empty, ROBOT, LIMITS)
     assert out.speed_scale == 1.0 and out.min_distance == np.inf and not out.persons
+
+
+def test_lead_time_false_alarms_and_contacts_of_a_stream():
+    from symlabel_ros import collision_eval
+    limits = GuardLimits(lookahead=1.0)
+    # The person comes from 3 m to 0 m at 1 m/s over frames 0..150 (50 Hz), then stays.
+    separation = np.concatenate([3.0 - np.arange(151) / 50.0, np.zeros(20)])
+    frames = np.arange(49, 170, collision_eval.STEP)
+    # The guard warns from frame 75 on (the slow distance is crossed at frame 100).
+    scales = np.where(frames >= 75, 0.5, 1.0)
+    scales[frames >= 140] = 0.0
+    out = collision_eval.score(frames, scales, separation, limits)
+    assert len(out['leads']) == 1
+    assert out['leads'][0] == pytest.approx((101 - 75) / 50.0, abs=0.05)
+    assert out['false_alarms'] == 0 and out['contacts'] == 1 and out['stopped'] == 1
+    # Warning while the person stays far off is a false alarm at every step.
+    far = collision_eval.score(frames, np.full(len(frames), 0.5), np.full(170, 3.0), limits)
+    assert far['false_alarms'] == len(frames) and not far['leads']
+
+
+def test_collision_protocol_on_the_cmu_clips(cmu_root, tmp_path):
+    import json
+    from symlabel_ros import evaluation
+    out = tmp_path / 'collision.json'
+    rc = evaluation.main(['--data', str(cmu_root), '--protocol', 'collision', '--json',
+                          str(out), '--methods', 'zero_velocity,constant_velocity'])
+    assert rc == 0
+    report = json.loads(out.read_text())
+    walking = {name: entry['walking'] for name, entry in report['methods'].items()}
+    assert walking['true_future']['events'] >= 20
+    assert walking['true_future']['false_alarm_share'] == 0.0
+    # Holding the last pose warns only once the person is already there.
+    assert walking['zero_velocity']['median_lead_s'] < 0.1
+    assert walking['constant_velocity']['median_lead_s'] >= 0.5
+
+
+def test_distances_hold_far_from_the_origin():
+    """A robot in a map frame 50 m out: float32 about its centre loses nothing."""
+    far = np.array([50.0, -40.0, 0.0])
+    robot = RobotGeometry.from_flat(spheres=list(far + [0, 0, 1]) + [0.5],
+                                    capsules=list(far + [2, 0, 0]) + list(far + [2, 0, 2]) +
+                                    [0.1])
+    points = far + np.array([[0, 2, 1], [2, 1, 1], [0.0, 0.0, 1.31]])
+    np.testing.assert_allclose(robot.distances(points)[:, 0], [1.5, np.hypot(2, 1) - 0.5,
+                                                               -0.19], atol=EXACT)

@@ -16,7 +16,7 @@ from domains import domain
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile
-from ros_helpers import ros_context, ros_env
+from ros_helpers import ros_context, ros_env, spin_until
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64, String
 
@@ -73,12 +73,7 @@ class _Probe:
         self.log.append((time.monotonic(), name, msg.data))
 
     def spin_until(self, predicate, timeout):
-        deadline = time.monotonic() + timeout
-        while not predicate():
-            if time.monotonic() > deadline:
-                return False
-            self.executor.spin_once(timeout_sec=0.01)
-        return True
+        return spin_until(self.executor, predicate, timeout, step=0.01)
 
     def now(self):
         return self.node.get_clock().now().nanoseconds * 1e-9

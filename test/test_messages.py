@@ -11,6 +11,7 @@ from sensor_msgs.msg import PointField
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, UVCoordinate
 
+from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr, markers, messages
 from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
@@ -196,6 +197,26 @@ def test_forecast_cloud_layout_and_values(deserialise):
     assert (points['person'][:, 0, 0] == ids).all()
     assert (points['joint'][0, 0] == np.arange(17)).all()
     assert (points['label'][..., 3] == labels).all()
+
+
+def test_forecast_points_put_the_current_pose_first():
+    ids, poses, times, labels = forecast()
+    current = poses[:, 0] - 0.01
+    msg = messages.forecast_points(HEADER, ids, current, np.array([4, 5]), poses, times,
+                                   labels)
+    points = messages.cloud_array(msg).reshape(2, 6, 17)
+    np.testing.assert_allclose(np.stack([points[a] for a in 'xyz'], -1)[:, 0], current,
+                               rtol=1e-6)
+    np.testing.assert_allclose(points['t'][:, 0, 0], times[:, 0] - DT, rtol=1e-6)
+    assert (points['label'][:, 0, 0] == [4, 5]).all()
+    np.testing.assert_allclose(np.stack([points[a] for a in 'xyz'], -1)[:, 1:], poses,
+                               rtol=1e-6)
+
+
+def test_an_empty_cloud_says_nobody_is_there():
+    msg = messages.empty_cloud(HEADER)
+    assert msg.width == 0 and len(messages.cloud_array(msg)) == 0
+    assert [f.name for f in msg.fields] == ['x', 'y', 'z', 't', 'person', 'joint', 'label']
 
 
 def test_forecast_trajectory():

@@ -144,10 +144,11 @@ def test_point_cloud_layout_persons_and_times(k4a_run):
     assert stamp * 30.0 == pytest.approx(round(stamp * 30.0), abs=1e-3)
     points = messages.cloud_array(cloud)
     assert set(points['person']) == {1, 2}
-    assert len(points) == 2 * 50 * 17
+    # Each person's current pose (t <= 0), then 50 forecast frames.
+    assert len(points) == 2 * 51 * 17
     for person in (1, 2):
         times = np.unique(points['t'][points['person'] == person])
-        assert len(times) == 50
+        assert len(times) == 51 and times[0] <= 0.0 < times[1]
         np.testing.assert_allclose(np.diff(times), DT, atol=1e-5)
         assert 1.0 - DT - 1e-5 <= times[-1] <= 1.0 + 1e-5
     assert set(points['label']) <= set(range(len(k4a_run.label_names)))
@@ -234,7 +235,7 @@ def test_horizon_changes_at_run_time(k4a_run):
     assert after
     for cloud in after:
         points = messages.cloud_array(cloud)
-        assert len(np.unique(points['t'])) == 25
+        assert len(np.unique(points['t'])) == 1 + 25
         assert points['t'].max() <= 0.5 + 1e-5
 
 
@@ -313,7 +314,7 @@ def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last,
         points = messages.cloud_array(cloud)
         assert set(points['person']) == {0}
         times = np.unique(points['t'])
-        assert len(times) == 50
+        assert len(times) == 1 + 50
         np.testing.assert_allclose(np.diff(times), DT, atol=1e-5)
 
 
@@ -332,6 +333,7 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         'model file not found': {'model_path': str(tmp_path / 'missing.pt')},
         'cannot read model file': {'model_path': str(broken)},
         'engine must be one of': {'engine': 'onnx'},
+        'is longer than horizon': {'horizon': 0.2, 'predict_every': 20},
     }
     processes = {reason: subprocess.Popen(node_command(parameters),
                                           env=ros_env(domain(2)), stdout=subprocess.PIPE,
@@ -341,3 +343,4 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         output, _ = process.communicate(timeout=START_TIMEOUT)
         assert process.returncode == 1, output
         assert reason in output
+        assert 'Traceback' not in output, output

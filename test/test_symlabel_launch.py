@@ -3,9 +3,10 @@
 """
 Launch test of launch/symlabel.launch.py (launch_testing, as colcon test runs it).
 
-The installed launch file starts the node on the bundled model; symlabel_replay plays the
-bundled clip as two persons on the same topic. The test waits for every output topic, and
-after shutdown checks that every process exited cleanly. Without launch_testing (no PyPI
+The installed launch file starts the node on the bundled model and the guard on its
+forecast; symlabel_replay plays the bundled clip as two persons on the same topic. The
+test waits for every output topic, and after shutdown checks that every process exited
+cleanly. Without launch_testing (no PyPI
 wheel) the module is skipped; test_node.py covers the same behaviour there.
 """
 
@@ -17,7 +18,7 @@ from ament_index_python.packages import get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray
 import pytest
 from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import String
+from std_msgs.msg import Float64, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -41,6 +42,8 @@ OUTPUTS = [
     ('/symlabel/labels', String),
     ('/symlabel/markers', MarkerArray),
     ('/diagnostics', DiagnosticArray),
+    ('/symlabel_guard/speed_scale', Float64),
+    ('/symlabel_guard/state', String),
 ]
 
 
@@ -55,7 +58,7 @@ def generate_test_description():
         IncludeLaunchDescription(
             PythonLaunchDescriptionSource(str(launch_file)),
             launch_arguments={'skeletons': '/skeletons', 'horizon': '0.5',
-                              'rviz': 'false'}.items()),
+                              'rviz': 'false', 'guard': 'true'}.items()),
         Node(package='symlabel_ros', executable='symlabel_replay', output='screen',
              arguments=['--persons', '2', '--loop', '--wait', '30'],
              remappings=[('skeletons', '/skeletons')]),

@@ -20,7 +20,7 @@ from pathlib import Path
 import shutil
 import sys
 import time
-from typing import Dict, Iterator, List, Sequence, Tuple
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -33,6 +33,8 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros import data, report
+from symlabel_ros.collision import GeometryError
+from symlabel_ros.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.progress import Progress
@@ -56,7 +58,8 @@ OUTPUTS = {f'{NODE}/forecast/points': PointCloud2,
 OUTPUT_NAMES = {'points': f'{NODE}/forecast/points', 'trajectory': f'{NODE}/forecast/trajectory',
                 'labels': f'{NODE}/labels', 'markers': f'{NODE}/markers'}
 FORECAST_BAG = 'forecast.bag'
-REPORT_FILES = ('report.json', 'report.md') + report.PLOTS
+SEPARATION_PLOT = 'separation.png'
+REPORT_FILES = ('report.json', 'report.md', SEPARATION_PLOT) + report.PLOTS
 BATCH_PERSONS = 256
 EXIT_BAD_INPUT = 2
 
@@ -200,6 +203,7 @@ class Settings:
     predictor: Predictor
     horizon_frames: int
     topics: frozenset = frozenset(OUTPUTS)  # written to forecast.bag
+    guard: Optional[StreamGuard] = None     # --robot: the guard's view of the recording
 
     @property
     def horizon(self) -> float:
@@ -214,8 +218,9 @@ def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> 
     lines = messages.label_lines(event.ids, settings.predictor.label_names,
                                  forecast.observed_labels[rows], forecast.labels[rows], ahead)
     return {
-        f'{NODE}/forecast/points': messages.forecast_cloud(
-            header, event.ids, poses, ahead, forecast.labels[rows]),
+        f'{NODE}/forecast/points': messages.forecast_points(
+            header, event.ids, event.observed, forecast.observed_labels[rows, -1], poses,
+            ahead, forecast.labels[rows]),
         f'{NODE}/forecast/trajectory': messages.forecast_trajectory(
             header, event.ids, poses, ahead.max(axis=0)),
         f'{NODE}/labels': messages.labels_message(lines),
@@ -269,9 +274,11 @@ def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report
                     bag.write(topic, ns, msg)
             truth = np.stack([tracked.store.window(key, last + 1, settings.horizon_frames)
                               for key, last in zip(event.keys, event.frames)])
-            collector.add(np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9),
-                          event.ids, forecast.observed_labels[rows, -1], histories[rows, -1],
-                          forecast.poses[rows], truth)
+            stamps = np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9)
+            collector.add(stamps, event.ids, forecast.observed_labels[rows, -1],
+                          histories[rows, -1], forecast.poses[rows], truth)
+            if settings.guard is not None:
+                settings.guard.add(stamps, event.ids, event.observed, forecast.poses[rows])
             row = rows.stop
         done += row
         progress.update(done)
@@ -311,15 +318,17 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
 
 def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             horizon: float = 1.0, force: bool = False, model: str = None,
-            device: str = 'cpu', outputs: Sequence[str] = tuple(OUTPUT_NAMES)) -> Dict:
+            device: str = 'cpu', outputs: Sequence[str] = tuple(OUTPUT_NAMES),
+            robot: str = None) -> Dict:
     """Analyse a bag into output/; return the report's summary."""
     start = time.monotonic()
+    guard = StreamGuard(*load_robot(robot)) if robot else None
     predictor, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device, stride)
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
         settings = Settings(predictor, int(round(horizon * RATE_HZ)),
-                            frozenset(OUTPUT_NAMES[name] for name in outputs))
+                            frozenset(OUTPUT_NAMES[name] for name in outputs), guard)
         collector = forecast_all(tracked, settings, writer)
     wall = time.monotonic() - start
     forecasts = sum(len(e.ids) for e in tracked.events)
@@ -331,6 +340,10 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             'history_frames': predictor.history_frames,
             'model': str(model or 'bundled'), 'device': device, 'wall_s': round(wall, 2),
             'speed_frames_per_s': round(forecasts / wall, 1)}
+    if guard is not None:
+        info['collision'] = {'robot_file': str(robot), **guard.summary(stride * DT),
+                             'plot': SEPARATION_PLOT}
+        guard.plot(output / SEPARATION_PLOT)
     analysis = collector.analysis(predictor.label_names, stride * DT, info)
     return report.write_report(output, analysis)
 
@@ -375,6 +388,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                           help=f'node topics forecast.bag gets, of {",".join(OUTPUT_NAMES)} '
                                '(default: all; points,labels,markers, without the '
                                'trajectory, make it a third the size)')
+    analyzer.add_argument('--robot', metavar='YAML',
+                          help='robot spheres/capsules (and guard limits), e.g. '
+                               'config/guard.yaml: report when the guard would have '
+                               'warned, lead times, false alarms, separation.png')
     args = parser.parse_args(argv)
     if args.command == 'make' and persons_refusal(args.format, args.persons):
         parser.error(persons_refusal(args.format, args.persons))
@@ -402,9 +419,9 @@ def main(argv: Sequence[str] = None) -> int:
         else:
             summary = analyze(args.bag, args.output, args.topic, args.input_format,
                               args.stride, args.horizon, args.force, args.model,
-                              args.device, args.outputs)
+                              args.device, args.outputs, args.robot)
             print_summary(summary, args.output)
-    except (BagError, ModelFileError, DataFileError, OSError) as error:
+    except (BagError, ModelFileError, DataFileError, OSError, GeometryError) as error:
         print(f'symlabel_bag: {error}', file=sys.stderr)
         return EXIT_BAD_INPUT
     return 0

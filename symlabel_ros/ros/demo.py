@@ -135,12 +135,17 @@ def truth_at(stream: ClipStream, seconds: np.ndarray, person: int) -> np.ndarray
     return np.stack(columns, -1).reshape(len(seconds), 17, 3)
 
 
+def forecast_frames(points: np.ndarray, person: int) -> np.ndarray:
+    """Return a person's forecast points, without the current pose (t <= 0) before them."""
+    return points[(points['person'] == person) & (points['t'] > 0)]
+
+
 def forecast_errors(received: Received, stream: ClipStream, start_wall: float):
     """Per horizon (ms) the MPJPE (mm) of every forecast whose truth lies in the clip."""
     errors = {h: [] for h in HORIZONS_MS}
     for stamp, points, _ in received.forecasts:
         for person_index, body in enumerate(stream.body_ids):
-            mine = points[points['person'] == body]
+            mine = forecast_frames(points, body)
             if not len(mine):
                 continue
             times = np.unique(mine['t'])
@@ -168,7 +173,7 @@ def draw(path: Path, received: Received, stream: ClipStream, start_wall: float,
     from symlabel_ros.skeleton import BONES
     stamp, points, _ = received.forecasts[len(received.forecasts) // 3]
     body = stream.body_ids[0]
-    mine = points[points['person'] == body]
+    mine = forecast_frames(points, body)
     times = np.unique(mine['t'])
     poses = np.stack([mine[c] for c in 'xyz'], -1).reshape(len(times), 17, 3)
     labels = mine['label'].reshape(len(times), 17)[:, 0]

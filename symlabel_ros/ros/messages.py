@@ -21,8 +21,10 @@ from std_msgs.msg import ColorRGBA, Header, String
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
+from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr
-from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, SOURCES
+from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, NUM_JOINTS, \
+    SOURCES
 
 K4A = SOURCES['k4abt']
 K4A_ID_STRIDE = 100  # marker id = body_id * 100 + joint index (Azure Kinect ROS driver)
@@ -202,6 +204,29 @@ def forecast_cloud(header: Header, person_ids: Sequence[int], poses: np.ndarray,
                        is_bigendian=False, point_step=CLOUD_DTYPE.itemsize,
                        row_step=CLOUD_DTYPE.itemsize * points.size, is_dense=True,
                        data=points.tobytes())
+
+
+def forecast_points(header: Header, person_ids: Sequence[int], current: np.ndarray,
+                    current_labels: np.ndarray, poses: np.ndarray, times: np.ndarray,
+                    labels: np.ndarray) -> PointCloud2:
+    """
+    Build the node's forecast cloud: each person's current pose, then the forecast.
+
+    ``current`` [P, 17, 3] are the latest observed joints with their labels [P]; they
+    come first, one 50 Hz frame before the first forecast frame (t <= 0: now), so that
+    a consumer such as the guard counts where a person is as well as where they will be.
+    """
+    now = np.asarray(times)[:, :1] - DT
+    return forecast_cloud(header, person_ids,
+                          np.concatenate([np.asarray(current)[:, None], poses], axis=1),
+                          np.concatenate([now, times], axis=1),
+                          np.concatenate([np.asarray(current_labels)[:, None], labels], 1))
+
+
+def empty_cloud(header: Header) -> PointCloud2:
+    """Build the forecast cloud of an input with nobody tracked: 'nobody', not 'no news'."""
+    return forecast_cloud(header, [], np.zeros((0, 0, NUM_JOINTS, 3)), np.zeros((0, 0)),
+                          np.zeros((0, 0), dtype=int))
 
 
 def cloud_array(msg) -> np.ndarray:

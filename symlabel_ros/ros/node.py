@@ -245,6 +245,9 @@ class SymlabelNode(Node):
         observation = self._decode(msg)
         with self._lock:
             vanished = self._ingest(observation)
+            nobody = observation.header is not None and not self._tracks.tracks
+        if nobody:  # a guard must tell "nobody there" from "the forecaster died"
+            self._points_pub.publish(messages.empty_cloud(observation.header))
         self._wake.set()
         self._delete_markers(vanished)
 
@@ -308,10 +311,13 @@ class SymlabelNode(Node):
                                         throttle_duration_sec=2.0)
 
     def destroy_node(self):
+        # A node refused at start-up reaches here half built, from rclpy's shutdown.
         self._stopping = True
-        self._wake.set()
-        self._inference.join(5.0)
-        self._predictor.close()
+        if hasattr(self, '_wake'):
+            self._wake.set()
+            self._inference.join(5.0)
+        if hasattr(self, '_predictor'):
+            self._predictor.close()
         return super().destroy_node()
 
     def _forecast(self):
@@ -330,8 +336,9 @@ class SymlabelNode(Node):
     def _publish(self, header, due, forecast, horizon: float):
         ahead = messages.seconds_ahead(forecast.times, due.times,
                                        messages.stamp_seconds(header.stamp))
-        self._points_pub.publish(messages.forecast_cloud(
-            header, due.ids, forecast.poses, ahead, forecast.labels))
+        self._points_pub.publish(messages.forecast_points(
+            header, due.ids, due.observed, forecast.observed_labels[:, -1], forecast.poses,
+            ahead, forecast.labels))
         if self._trajectory_pub.get_subscription_count():
             self._trajectory_pub.publish(messages.forecast_trajectory(
                 header, due.ids, forecast.poses, ahead.max(axis=0)))
