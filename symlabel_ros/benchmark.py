@@ -589,8 +589,8 @@ def guard_section(motion: np.ndarray, persons: Sequence[int], repeats: int) -> D
     for count in persons:
         poses = motion[:count, :51]                          # [P, 51, 17, 3]
         points = poses.reshape(-1, 3)
-        args = (points, np.tile(np.repeat(times, 17), count), np.repeat(np.arange(count),
-                                                                     51 * 17),
+        persons_of = np.repeat(np.arange(count), 51 * 17)
+        args = (points, np.tile(np.repeat(times, 17), count), persons_of,
                 np.tile(np.arange(17), count * 51), robot, limits)
         for _ in range(5):
             assess(*args)

@@ -119,7 +119,7 @@ class RobotGeometry:
 
     @property
     def _centre(self) -> np.ndarray:
-        """The mean of the parts' ends: the origin of the float32 arithmetic."""
+        """Return the mean of the parts' ends: the origin of the float32 arithmetic."""
         ends = np.concatenate([self.spheres[:, :3], self.capsules[:, :3],
                                self.capsules[:, 3:6]])
         return ends.mean(0) if len(ends) else np.zeros(3)

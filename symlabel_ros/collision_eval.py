@@ -101,12 +101,16 @@ def guard_scales(method, seq: dataset.Sequence50, robot: RobotGeometry, limits: 
 
 
 def score(frames: np.ndarray, scales: np.ndarray, separation: np.ndarray,
-          limits: GuardLimits, sample_s: float = 1.0 / RATE_HZ, step: int = STEP) -> Dict:
+          limits: GuardLimits, sample_s: float = 1.0 / RATE_HZ, step: int = STEP,
+          full_lookahead: bool = True) -> Dict:
     """
     Events with their lead times, false alarms and contacts of one person's stream.
 
     ``separation`` is sampled every ``sample_s``; ``frames`` index it, one guard step
-    (``step`` samples apart) each, with the guard's ``scales``.
+    (``step`` samples apart) each, with the guard's ``scales``. With ``full_lookahead``
+    an event counts only after a whole look-ahead of monitoring outside the slow
+    distance (leads are not cut short by the stream's start); without it, after any
+    (a recording: the lead is then at most the time monitored).
     """
     ahead = int(round(limits.lookahead / sample_s))
     warning = scales < 1.0
@@ -115,7 +119,8 @@ def score(frames: np.ndarray, scales: np.ndarray, separation: np.ndarray,
     inside = separation < limits.slow_distance
     leads = []
     for f in np.flatnonzero(inside[1:] & ~inside[:-1]) + 1:
-        if f - ahead < frames[0] or inside[f - ahead:f].any():
+        if (full_lookahead and f - ahead < frames[0]) or f <= frames[0] \
+                or inside[max(f - ahead, frames[0]):f].any():
             continue            # not a clean approach: too early, or just left the zone
         before = frames <= f
         run = 0
@@ -246,7 +251,7 @@ class StreamGuard:
             mine = rows[rows[:, 1] == person]
             mine = mine[np.argsort(mine[:, 0])]
             result = score(np.arange(len(mine)), mine[:, 2], mine[:, 4], self.limits,
-                           sample_s=step_s, step=1)
+                           sample_s=step_s, step=1, full_lookahead=False)
             persons[str(person)] = _summary(result)
             _add(total, result)
         return {'limits': self.limits.__dict__, 'robot_parts': self.robot.parts,

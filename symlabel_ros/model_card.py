@@ -248,8 +248,9 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         'metres, REP 103 axes, resampled to 50 Hz; the rest pose that opens every file is '
         'dropped, and files are split where a joint jumps more than '
         f'{dataset.MAX_JOINT_STEP_M} m in a frame (capture glitches; the test files have '
-        'none); validation files held out of train by file' + (' (this model was trained on them too: see Training)'
-                  if info['config'].get('train_on_validation') else '')
+        'none); validation files held out of train by file'
+        + (' (this model was trained on them too: see Training)'
+           if info['config'].get('train_on_validation') else '')
         + f'.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
         '## Training\n' + _schedule(info, predictor),
         '## Labels\nKinematic labels from the skeleton alone (rules and thresholds in '

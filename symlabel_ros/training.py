@@ -374,7 +374,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(
         prog='symlabel_train', description='Train the symbolic-label forecaster. Every '
         'setting comes from TrainConfig, then the --config YAML file, then these flags '
-        '(the defaults shown are TrainConfig\'s; config/train.yaml sets the bundled ones).')
+        "(the defaults shown are TrainConfig's; config/train.yaml sets the bundled ones).")
     parser.add_argument('--config', help='YAML file of TrainConfig fields')
     parser.add_argument('--resume', action='store_true', help='continue from checkpoint')
     for f in fields(TrainConfig):

@@ -79,9 +79,10 @@ def test_make_pose_array_sqlite3_carries_the_clip(walking_bag, walking50):
     topics, types = read_back(walking_bag, {'/skeletons': replay.FORMATS['pose_array']})
     assert types == {'/skeletons': 'geometry_msgs/msg/PoseArray'}
     records = topics['/skeletons']
-    assert len(records) == len(walking50) == 150
+    # 358 motion frames at 120 Hz (the rest pose dropped): 149 at 50 Hz.
+    assert len(records) == len(walking50) == 149
     stamps = [Time.from_msg(m.header.stamp).nanoseconds for _, m in records]
-    assert stamps == [bag.START_NS + i * FRAME_NS for i in range(150)]
+    assert stamps == [bag.START_NS + i * FRAME_NS for i in range(149)]
     assert [ns for ns, _ in records] == stamps
     first = records[0][1]
     assert first.header.frame_id == 'world' and len(first.poses) == 17
@@ -109,7 +110,7 @@ def test_analyze_writes_what_the_node_publishes(analysed, predictor):
     classes = dict(bag.OUTPUTS)
     topics, types = read_back(analysed / bag.FORECAST_BAG, classes)
     assert set(types) == set(bag.OUTPUTS)
-    ends = range(predictor.history_frames - 1, 150, STRIDE)
+    ends = range(predictor.history_frames - 1, 149, STRIDE)
     expected = [bag.START_NS + end * FRAME_NS for end in ends]
     for topic, records in topics.items():
         assert [ns for ns, _ in records] == expected, topic

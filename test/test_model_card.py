@@ -20,7 +20,7 @@ def test_shipped_evaluation_is_what_the_bundled_weights_give(cmu_root, tmp_path)
                             '--model', str(BUNDLED_MODEL), '--ablation',
                             str(BUNDLED_MODEL.with_name('no_labels.pt'))]) == 0
     fresh = json.loads(fresh.read_text())
-    assert fresh['windows'] == shipped['windows'] == 366
+    assert fresh['windows'] == shipped['windows'] == 363
     for method in ('symlabel', 'symlabel_no_labels', 'zero_velocity', 'constant_velocity'):
         for frame in ('world', 'local'):
             assert fresh['methods'][method][frame] == pytest.approx(

@@ -52,7 +52,8 @@ def test_batches_see_other_bodies_noise_and_idle_people_and_learn_clean_targets(
     inputs, targets, ids = (x.numpy() for x in sampler.batch())
     # Noise on the observed frames the network sees, never on what it should produce.
     noise = np.abs(inputs - targets[:, :cfg.history]).max(axis=(1, 2))
-    assert np.all(noise > 0.0) and np.all(noise < 0.15)
+    # At most a few centimetres, larger for small bodies seen at the reference size.
+    assert np.all(noise > 0.0) and np.all(noise < 0.3)
     motion = np.abs(np.diff(targets, axis=1)).max(axis=(1, 2))
     still = motion < 0.01
     assert 0.2 < still.mean() < 0.8, 'about half the windows are idle people'

@@ -91,7 +91,7 @@ class GuardNode(Node):
         reliable = QoSProfile(depth=5)
         self.create_subscription(PointCloud2, 'forecast', self._on_forecast, reliable)
         self.create_subscription(PoseArray, 'robot_links', self._on_links, reliable)
-        self._publishers = {
+        self._outputs = {
             'speed_scale': self.create_publisher(Float64, '~/speed_scale', reliable),
             'min_distance': self.create_publisher(Float64, '~/min_distance', reliable),
             'time_to_contact': self.create_publisher(Float64, '~/time_to_contact', reliable),
@@ -205,7 +205,7 @@ class GuardNode(Node):
         self._was_stale = stale
         scale = self.get_parameter('stale_speed_scale').value if stale else risk.speed_scale
         state = 'stale' if stale else risk.state
-        pubs = self._publishers
+        pubs = self._outputs
         pubs['speed_scale'].publish(Float64(data=float(scale)))
         pubs['min_distance'].publish(Float64(data=math.inf if stale else risk.min_distance))
         pubs['time_to_contact'].publish(
