@@ -28,7 +28,8 @@ REFERENCE = {
 
 
 def _split_summary(root) -> str:
-    rows = ['| split | files | frames at 50 Hz | actions |', '| --- | ---: | ---: | --- |']
+    rows = ['| split | sequences (files, split at capture glitches) | frames at 50 Hz | actions |',
+            '| --- | ---: | ---: | --- |']
     for split in dataset.SPLITS:
         seqs = dataset.load_cmu(root, split)
         actions = sorted({s.action for s in seqs})
