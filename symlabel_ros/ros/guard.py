@@ -22,7 +22,7 @@ from typing import Optional
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -34,6 +34,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from symlabel_ros.collision import assess, Assessment, GeometryError, GuardLimits, \
     RobotGeometry
 from symlabel_ros.ros import messages
+from symlabel_ros.ros.parameters import descriptor
 
 # name, default, description, range; every one changes at run time.
 PARAMETERS = (
@@ -57,14 +58,6 @@ COLORS = {'clear': (0.1, 0.8, 0.2), 'slow': (1.0, 0.8, 0.0), 'stop': (0.9, 0.1, 
           'stale': (0.5, 0.5, 0.5)}
 
 
-def _descriptor(description: str, span=None) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(description=description)
-    if span:
-        descriptor.floating_point_range = [
-            FloatingPointRange(from_value=span[0], to_value=span[1], step=0.0)]
-    return descriptor
-
-
 def _flat(values) -> list:
     """Read a geometry parameter ([0.0] means none: ROS has no empty parameter arrays)."""
     values = list(values)
@@ -77,9 +70,9 @@ class GuardNode(Node):
     def __init__(self):
         super().__init__('symlabel_guard')
         for name, default, description, span in PARAMETERS:
-            self.declare_parameter(name, default, _descriptor(description, span=span))
+            self.declare_parameter(name, default, descriptor(description, span=span))
         for name, default, description in GEOMETRY:
-            self.declare_parameter(name, default, _descriptor(description))
+            self.declare_parameter(name, default, descriptor(description))
         self._limits = self._read_limits({})
         self._static = self._read_geometry({})
         self._links: Optional[RobotGeometry] = None
@@ -168,7 +161,7 @@ class GuardNode(Node):
             return self._reject(f'malformed forecast cloud: {error!r}')
         now = self.get_clock().now().nanoseconds * 1e-9
         age = now - messages.stamp_seconds(msg.header.stamp)
-        timeout = self._limits_timeout()
+        timeout = self._stale_timeout()
         if age > timeout:
             return self._reject(f'forecast {age:.2f} s old (stale_timeout {timeout:.2f} s)')
         xyz = np.stack([points['x'], points['y'], points['z']], -1).astype(float)
@@ -182,7 +175,7 @@ class GuardNode(Node):
         self._counts['forecasts'] += 1
         self._publish(self._last, 'forecast')
 
-    def _limits_timeout(self) -> float:
+    def _stale_timeout(self) -> float:
         return self.get_parameter('stale_timeout').value
 
     # --- output ---------------------------------------------------------------------------
@@ -192,9 +185,8 @@ class GuardNode(Node):
         if self._fresh_until is None or now > self._fresh_until:
             if not self._was_stale:
                 self._counts['stale_periods'] += 1
-                self._reason = (f'no usable forecast for {self._limits_timeout():.2f} s')
+                self._reason = (f'no usable forecast for {self._stale_timeout():.2f} s')
                 self.get_logger().warn(self._reason, throttle_duration_sec=2.0)
-            self._was_stale = True
             self._publish(None, self._reason)
         else:
             self._publish(self._last, 'timer')

@@ -23,8 +23,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 import numpy as np
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -39,6 +38,7 @@ from visualization_msgs.msg import MarkerArray
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros.parameters import descriptor
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason, RESETS
 
@@ -97,16 +97,6 @@ class StartupError(RuntimeError):
     """A parameter combination the node cannot start with."""
 
 
-def _descriptor(description: str, read_only: bool = False, span=None) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(description=description, read_only=read_only)
-    if span and isinstance(span[0], float):
-        descriptor.floating_point_range = [
-            FloatingPointRange(from_value=span[0], to_value=span[1], step=0.0)]
-    elif span:
-        descriptor.integer_range = [IntegerRange(from_value=span[0], to_value=span[1], step=1)]
-    return descriptor
-
-
 class SymlabelNode(Node):
     """Forecasts the future skeletons and action labels of every tracked person."""
 
@@ -162,7 +152,7 @@ class SymlabelNode(Node):
 
     def _declare(self, name, default, description, read_only=False, span=None,
                  ignore_override=False):
-        self.declare_parameter(name, default, _descriptor(description, read_only, span),
+        self.declare_parameter(name, default, descriptor(description, read_only, span),
                                ignore_override=ignore_override)
 
     def _param(self, name):
