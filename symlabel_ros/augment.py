@@ -17,7 +17,7 @@ import numpy as np
 from symlabel_ros import body
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ, resample
-from symlabel_ros.skeleton import JOINT_INDEX
+from symlabel_ros.skeleton import BONES, JOINT_INDEX
 
 # Joints whose placement differs most between trackers and rigs (hip, shoulder, spine,
 # neck and head points); limbs differ mainly in length (``scale_bones``).
@@ -144,7 +144,7 @@ def augment_windows(windows: np.ndarray, observed: int, cfg, rng: np.random.Gene
         windows[still] = np.concatenate([
             hold_still(windows[i:i + 1], k, cfg.idle_sway_m, rng)
             for i, k in zip(np.flatnonzero(still), frames)])
-    factors = 1.0 + rng.uniform(-cfg.bone_scale, cfg.bone_scale, (n, len(body.BONES)))
+    factors = 1.0 + rng.uniform(-cfg.bone_scale, cfg.bone_scale, (n, len(BONES)))
     windows = scale_bones(windows, factors)
     if cfg.joint_offset_m > 0:
         offsets = np.zeros((n, 17, 3))

@@ -28,7 +28,7 @@ import numpy as np
 
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import DT
-from symlabel_ros.skeleton import BONES, JOINT_INDEX, MIRROR_INDEX
+from symlabel_ros.skeleton import bone_lengths, BONES, JOINT_INDEX, MIRROR_INDEX
 
 _PARENTS = np.array([p for p, _ in BONES])
 _CHILDREN = np.array([c for _, c in BONES])
@@ -90,7 +90,7 @@ def lowest_ankle(history: np.ndarray) -> np.ndarray:
 
 def person_bones(history: np.ndarray) -> np.ndarray:
     """Return bone lengths [P, 16]: their median over the history (robust to jitter)."""
-    return np.median(bone_vectors(history)[1], axis=1)
+    return np.median(bone_lengths(history), axis=1)
 
 
 def body_size(bones: np.ndarray) -> np.ndarray:
@@ -146,7 +146,13 @@ class PersonFrame:
     @classmethod
     def from_history(cls, history: np.ndarray) -> 'PersonFrame':
         """Make the frame of persons [P, F, 17, 3] observed over F frames (the last: now)."""
-        return cls.observe(history)[0]
+        history = np.asarray(history, dtype=float)
+        return cls._of(history, person_bones(history))
+
+    @classmethod
+    def _of(cls, history: np.ndarray, bones: np.ndarray) -> 'PersonFrame':
+        rigid = ModelFrame.from_pose(history[:, -1], floor=floor_height(history))
+        return cls(rigid, bones, REFERENCE_SIZE / np.maximum(body_size(bones), 1e-6))
 
     @classmethod
     def observe(cls, history: np.ndarray):
@@ -159,14 +165,12 @@ class PersonFrame:
         history = np.asarray(history, dtype=float)
         vectors = _matrix_over_joints(_INCIDENCE, history)
         lengths = np.sqrt(np.einsum('...i,...i->...', vectors, vectors))
-        bones = np.median(lengths, axis=1)
-        rigid = ModelFrame.from_pose(history[:, -1], floor=floor_height(history))
-        frame = cls(rigid, bones, REFERENCE_SIZE / np.maximum(body_size(bones), 1e-6))
+        frame = cls._of(history, np.median(lengths, axis=1))
         steps = vectors * (REFERENCE_BONES / np.maximum(lengths, 1e-9))[..., None]
-        pelvis = rigid.to_model(history[:, :, _PELVIS])
+        pelvis = frame.rigid.to_model(history[:, :, _PELVIS])
         pelvis *= frame._scale_like(pelvis)
-        return frame, pelvis[..., None, :] + _matrix_over_joints(_PATH,
-                                                                 rigid.turn_to_model(steps))
+        return frame, pelvis[..., None, :] + _matrix_over_joints(
+            _PATH, frame.rigid.turn_to_model(steps))
 
     def _scale_like(self, pelvis: np.ndarray) -> np.ndarray:
         """Shape the scale [P] to broadcast against pelvis points [P, ..., 3]."""
@@ -199,7 +203,9 @@ CONTINUITY_S = 0.4
 # relaxes towards the observed mean pose (the best still guess for a motion of unknown
 # phase) with this time constant, and the pelvis never outruns the observed person.
 # 2 s was best among 0.5, 1 and 2 s (validation files) and 1, 2 and 3 s (train files) on
-# the long protocol (pelvis-relative error at 2-4 s; the test split was not used).
+# the long protocol's pelvis-relative error at 2-4 s, in a comparison run outside the
+# repo (the test split was not used; rerun it with symlabel_eval --split validation
+# --protocol long after changing SETTLE_S).
 TRAINED_HORIZON_S = 1.0
 SETTLE_S = 2.0
 # Horizontal pelvis speed limit: this many times the fastest observed, at least MIN_SPEED.

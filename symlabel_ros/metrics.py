@@ -10,7 +10,7 @@ return metres (multiply by 1000 for the millimetres of the reports).
 import numpy as np
 
 from symlabel_ros import body
-from symlabel_ros.skeleton import JOINT_INDEX
+from symlabel_ros.skeleton import bone_lengths, JOINT_INDEX
 
 FRAMES = ('world', 'local')
 _PELVIS = JOINT_INDEX['pelvis']
@@ -112,7 +112,7 @@ def bone_length_error(prediction: np.ndarray, observed: np.ndarray) -> np.ndarra
     [N, T, 17, 3]. 0.02 is 2 %.
     """
     own = body.person_bones(np.asarray(observed, dtype=float))[:, None]
-    lengths = body.bone_vectors(np.asarray(prediction, dtype=float))[1]
+    lengths = bone_lengths(np.asarray(prediction, dtype=float))
     return (np.abs(lengths - own) / own).mean(-1)
 
 
