@@ -80,24 +80,29 @@ def _separation(joints: np.ndarray, robot: RobotGeometry) -> np.ndarray:
     return robot.distances(joints.reshape(-1, 3)).min(1).reshape(len(joints), -1).min(1)
 
 
-def guard_scales(method, seq: dataset.Sequence50, robot: RobotGeometry, limits: GuardLimits,
-                 history: int, horizon: int, batch: int = 64):
-    """(frames [S], speed scales [S]) of the guard fed by ``method`` along one clip."""
+def stream(method, seq: dataset.Sequence50, history: int, horizon: int, batch: int = 64):
+    """
+    Return (frames [S], poses [S, 1 + horizon, 17, 3]) of ``method`` along one clip.
+
+    A forecast every STEP frames, as the node makes them, each led by the current pose
+    (t = 0), as the forecaster's cloud carries it.
+    """
     ends = np.arange(history, len(seq.joints) + 1, STEP)       # forecast from frames < end
-    times = np.arange(0, horizon + 1) / RATE_HZ
-    scales = []
+    parts = []
     for start in range(0, len(ends), batch):
         chunk = ends[start:start + batch]
         observed = np.stack([seq.joints[e - history:e] for e in chunk])
-        future = method(observed, horizon, seq, chunk)
-        poses = np.concatenate([observed[:, -1:], future], axis=1)   # t = 0: now
-        for pose in poses:
-            points = pose.reshape(-1, 3)
-            t = np.repeat(times, pose.shape[1])
-            risk = assess(points, t, np.zeros(len(points), int),
-                          np.tile(np.arange(pose.shape[1]), len(times)), robot, limits)
-            scales.append(risk.speed_scale)
-    return ends - 1, np.array(scales)
+        parts.append(np.concatenate([observed[:, -1:],
+                                     method(observed, horizon, seq, chunk)], axis=1))
+    return ends - 1, np.concatenate(parts)
+
+
+def assess_person(pose: np.ndarray, robot: RobotGeometry, limits: GuardLimits):
+    """Assess one person's poses [1 + H, 17, 3]: now, then 50 Hz forecast frames."""
+    times = np.arange(len(pose)) / RATE_HZ
+    return assess(pose.reshape(-1, 3), np.repeat(times, pose.shape[1]),
+                  np.zeros(pose.size // 3, dtype=int),
+                  np.tile(np.arange(pose.shape[1]), len(times)), robot, limits)
 
 
 def score(frames: np.ndarray, scales: np.ndarray, separation: np.ndarray,
@@ -147,10 +152,14 @@ def evaluate(sequences: Sequence[dataset.Sequence50], methods: Dict[str, object]
               'scenarios': len(cases), 'methods': {}}
     for name, method in methods.items():
         totals: Dict[str, Dict] = {}
+        streams: Dict[int, tuple] = {}          # each clip forecast once, for its spheres
         for case in cases:
             seq = sequences[case.sequence]
+            if case.sequence not in streams:
+                streams[case.sequence] = stream(method, seq, history, horizon)
+            frames, poses = streams[case.sequence]
             robot = RobotGeometry.from_flat(spheres=case.sphere)
-            frames, scales = guard_scales(method, seq, robot, limits, history, horizon)
+            scales = np.array([assess_person(p, robot, limits).speed_scale for p in poses])
             result = score(frames, scales, _separation(seq.joints, robot), limits)
             for key in ('all', case.action, f'{case.action}, {case.placement}'):
                 _add(totals.setdefault(key, {}), result)
@@ -234,11 +243,9 @@ class StreamGuard:
 
     def add(self, stamps, persons, current: np.ndarray, forecast: np.ndarray) -> None:
         """Add N forecasts [N, H, 17, 3] made from the current poses [N, 17, 3]."""
-        times = np.arange(forecast.shape[1] + 1) / RATE_HZ
         for stamp, person, now, future in zip(stamps, persons, current, forecast):
-            pose = np.concatenate([now[None], future])
-            risk = assess(pose.reshape(-1, 3), np.repeat(times, 17), np.zeros(pose.size // 3),
-                          np.tile(np.arange(17), len(times)), self.robot, self.limits)
+            risk = assess_person(np.concatenate([now[None], future]), self.robot,
+                                 self.limits)
             actual = float(self.robot.distances(now).min())
             self.rows.append((float(stamp), int(person), risk.speed_scale,
                               risk.min_distance, actual))

@@ -35,7 +35,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from symlabel_ros import dataset, metrics, robustness
+from symlabel_ros import collision_eval, dataset, metrics, robustness
+from symlabel_ros.collision import GuardLimits
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
@@ -834,8 +835,6 @@ def _main_robust(args, methods, skipped, log) -> int:
 
 def _main_collision(args, methods, log) -> int:
     """``--protocol collision``: the guard fed by each method, and by the true future."""
-    from symlabel_ros import collision_eval
-    from symlabel_ros.collision import GuardLimits
     streams = {name: collision_eval.forecasting(m) for name, m in methods.items()}
     streams['true_future'] = collision_eval.true_future
     try:
