@@ -69,9 +69,9 @@ def action_of(path: Path) -> str:
     return ACTION_ALIASES.get(folder, folder)
 
 
-# No joint of these actions moves 0.3 m in one 50 Hz frame (15 m/s; soccer kicks reach
-# 12 m/s): a step that long is a capture glitch (knees, ankles or the neck jumping in
-# some train files: 7 % of the training windows held one).
+# No joint of these actions moves 0.3 m in one 50 Hz frame (15 m/s, faster than any kick
+# or throw here): a step that long is a capture glitch (knees, ankles or the neck jumping
+# in some train and validation files; test_dataset checks that none is left).
 MAX_JOINT_STEP_M = 0.3
 
 
