@@ -34,6 +34,12 @@ class InferenceProcess:
         self._net, self._threads = net, int(threads)
         self._lock = threading.Lock()
         self._child = None
+        self.starts = 0
+
+    @property
+    def restarts(self) -> int:
+        """Children started after the first (after a death or a kill)."""
+        return max(self.starts - 1, 0)
 
     def forecast(self, poses: np.ndarray, future: int, warmup: int):
         with self._lock:
@@ -53,11 +59,25 @@ class InferenceProcess:
         with self._lock:
             self._stop()
 
+    def kill(self) -> bool:
+        """
+        Kill the child now, from any thread (a watchdog's, a shutdown's); True if one ran.
+
+        A forecast waiting for it fails at once (InferenceProcessError); the next one
+        starts a new child. Unlike close, this never waits for the forecast's lock.
+        """
+        child = self._child
+        if child is None or child.poll() is not None:
+            return False
+        child.kill()
+        return True
+
     def _start(self) -> subprocess.Popen:
         env = dict(os.environ, OPENBLAS_NUM_THREADS=str(self._threads))  # numpy's BLAS
         child = subprocess.Popen([sys.executable, '-m', __name__], stdin=subprocess.PIPE,
                                  stdout=subprocess.PIPE, env=env)
         self._child = child  # before writing to it: a failed write stops it
+        self.starts += 1
         pickle.dump(self._net, child.stdin, protocol=5)
         child.stdin.flush()
         return child

@@ -55,6 +55,12 @@ class Forecast:
     observed_label_probs: np.ndarray
     times: np.ndarray
 
+    def rows(self, index) -> 'Forecast':
+        """Return the forecast of some persons only (a slice or index array of rows)."""
+        return Forecast(self.poses[index], self.labels[index], self.label_probs[index],
+                        self.observed_labels[index], self.observed_label_probs[index],
+                        self.times)
+
 
 def _to_storable(value):
     """Turn numpy arrays into tensors (or lists of str) for torch.load(weights_only=True)."""
@@ -222,6 +228,15 @@ class Predictor:
         """Stop the child process of the 'process' engine (also done at garbage collection)."""
         if self._process is not None:
             self._process.close()
+
+    def kill(self) -> bool:
+        """Kill a hung 'process' engine's child from any thread; False for other engines."""
+        return self._process is not None and self._process.kill()
+
+    @property
+    def restarts(self) -> int:
+        """How often the 'process' engine had to start a new child."""
+        return self._process.restarts if self._process is not None else 0
 
     @property
     def training_info(self) -> dict:

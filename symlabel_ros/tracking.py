@@ -6,7 +6,9 @@ Streaming per-person 50 Hz histories from timestamped skeleton frames.
 Each person's frames (any rate, irregular stamps) are interpolated onto one shared
 50 Hz grid as they arrive and kept in a ring buffer of the model's history length.
 Bad input never raises: ``PersonTracks.add`` says with ``Reason`` codes what it did
-(filled NaN joints, dropped a frame, reset a history), for the caller to count.
+(filled NaN joints, dropped a frame, reset a history), for the caller to count. Frames
+no person can produce (joints far from the sensor, bones longer than any human's, a body
+moving faster than anyone runs) are dropped before they reach a history.
 """
 
 from collections import deque
@@ -18,12 +20,19 @@ from typing import Dict, List, NamedTuple, Optional, Tuple
 import numpy as np
 
 from symlabel_ros.resample import DT
-from symlabel_ros.skeleton import NUM_JOINTS
+from symlabel_ros.skeleton import bone_lengths, NUM_JOINTS
 
 # More missing joints than this share cannot be filled believably: drop the frame.
 MAX_MISSING_SHARE = 1.0 / 3.0
 # Stamps closer than this to a grid time count as on it (stamps have ns resolution).
 _ON_GRID = 1e-6
+# Plausibility of a person's frame. No bone of the skeleton (thigh, shin, spine part)
+# reaches 0.7 m on a 2.2 m adult; 1 m leaves room for a tracker's misplaced joints.
+MAX_BONE_M = 1.0
+# The body's centre moves at most this fast (sprinters reach 12 m/s), plus a jump a
+# tracker's noise and re-fits can add to any one frame.
+MAX_SPEED_M_S = 15.0
+MAX_JUMP_M = 0.15
 
 
 class Reason(str, enum.Enum):
@@ -37,6 +46,9 @@ class Reason(str, enum.Enum):
     FRAME_RESET = 'frame_id_reset'
     MAX_PERSONS = 'max_persons'
     EXPIRED = 'track_expired'
+    FAR_AWAY = 'implausible_distance'
+    LONG_BONES = 'implausible_bones'
+    TOO_FAST = 'implausible_speed'
 
 
 # Reasons after which a person's earlier history (and forecast) no longer holds.
@@ -129,6 +141,7 @@ class PersonTracks:
     track_timeout: float = 1.0
     max_persons: int = 8
     predict_every: int = 1
+    max_range: float = 50.0  # m from the frame's origin (the sensor) a joint may be
 
     def __post_init__(self):
         self.tracks: Dict[int, Track] = {}
@@ -141,11 +154,16 @@ class PersonTracks:
 
     def set_frame(self, frame_id: str) -> List[int]:
         """Switch to the frame of new input; a change drops every track (ids returned)."""
-        dropped = []
-        if frame_id != self.frame_id:
-            dropped = sorted(self.tracks)
-            self.tracks.clear()
-            self.frame_id, self.origin = frame_id, None
+        if frame_id == self.frame_id:
+            return []
+        self.frame_id = frame_id
+        return self.drop_all()
+
+    def drop_all(self) -> List[int]:
+        """Forget every track (their ids returned) and the grid: input starts anew."""
+        dropped = sorted(self.tracks)
+        self.tracks.clear()
+        self.origin = None
         return dropped
 
     def add(self, person_id: int, stamp: float, joints: np.ndarray) -> AddResult:
@@ -169,6 +187,9 @@ class PersonTracks:
         joints, filled = self._complete(joints, track)
         if joints is None:
             return AddResult(False, 0, tuple(reasons) + (Reason.NAN_DROPPED,))
+        implausible = self._implausible(joints, stamp, track)
+        if implausible:
+            return AddResult(False, 0, tuple(reasons) + (implausible,))
         if filled:
             reasons.append(Reason.NAN_FILLED)
         if track is None:
@@ -188,6 +209,21 @@ class PersonTracks:
         if missing > MAX_MISSING_SHARE * NUM_JOINTS or track is None:
             return None, False
         return fill_missing(joints, track.joints), True
+
+    def _implausible(self, joints: np.ndarray, stamp: float,
+                     track: Optional[Track]) -> Optional[Reason]:
+        """Why no person could be at ``joints`` [17, 3] (NaN filled), or None."""
+        # The coordinate test first keeps 1e30-sized values out of the squares.
+        if np.abs(joints).max() > self.max_range or \
+                np.einsum('ij,ij->i', joints, joints).max() > self.max_range ** 2:
+            return Reason.FAR_AWAY
+        if bone_lengths(joints).max() > MAX_BONE_M:
+            return Reason.LONG_BONES
+        if track is not None:
+            moved = np.linalg.norm(joints.mean(axis=0) - track.joints.mean(axis=0))
+            if moved > MAX_JUMP_M + MAX_SPEED_M_S * (stamp - track.stamp):
+                return Reason.TOO_FAST
+        return None
 
     def _new_track(self, stamp: float) -> Track:
         if self.origin is None:

@@ -21,6 +21,7 @@ from ros_helpers import ros_context, ros_env, spin_until
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64, String
 
+from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
 
 DOMAIN = domain(3)
@@ -74,7 +75,7 @@ class _Probe:
 
     def _keep_state(self, msg):
         values = {kv.key: kv.value for kv in msg.status[0].values}
-        self.states.append((messages.stamp_seconds(msg.header.stamp), values['state']))
+        self.states.append((stamp_seconds(msg.header.stamp), values['state']))
 
     def _keep(self, name, msg):
         self.latest[name] = msg.data

@@ -2,6 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """The 'process' engine: the numpy forecast in a child process, failures survived."""
 
+import os
+import signal
+import threading
+
 import numpy as np
 import pytest
 import torch
@@ -51,6 +55,29 @@ def test_a_dead_child_is_an_error_once_then_replaced(process):
         process.forecast(poses(1), 5, 8)
     assert process.forecast(poses(1), 5, 8)[0].shape == (1, 5, 51)
     assert process._child.pid != first.pid
+
+
+def test_a_hung_child_is_killed_from_another_thread_and_replaced(process):
+    process.forecast(poses(1), 5, 8)
+    hung = process._child
+    os.kill(hung.pid, signal.SIGSTOP)  # a child that never answers
+    outcome = []
+
+    def forecast():
+        try:
+            outcome.append(process.forecast(poses(1), 5, 8))
+        except InferenceProcessError as error:
+            outcome.append(error)
+    waiting = threading.Thread(target=forecast)
+    waiting.start()
+    waiting.join(0.5)
+    assert waiting.is_alive()  # blocked on the hung child
+    assert process.kill()
+    waiting.join(10.0)
+    assert not waiting.is_alive() and isinstance(outcome[0], InferenceProcessError)
+    assert hung.wait(10.0) is not None
+    assert process.forecast(poses(1), 5, 8)[0].shape == (1, 5, 51)
+    assert process.restarts == 1
 
 
 def test_close_stops_the_child(net):

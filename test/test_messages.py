@@ -2,18 +2,22 @@
 # SPDX-License-Identifier: Apache-2.0
 """Message adapters and builders: k4a markers, PoseArray, forecast outputs, RViz markers."""
 
-from geometry_msgs.msg import Point, Pose
+from builtin_interfaces.msg import Duration
+from geometry_msgs.msg import Point, Pose, Transform, Vector3
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import get_typestore, Stores
 from sensor_msgs.msg import PointField
 from std_msgs.msg import ColorRGBA
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, UVCoordinate
 
+from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr, markers, messages
 from symlabel_ros.ros.marker_cdr import MalformedMessage
+from symlabel_ros.ros.trajectory_cdr import trajectory_cdr
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
 
 HEADER = messages.make_header('depth_camera_link', 1234.5678)
@@ -30,7 +34,7 @@ def from_rosbags(msg, msgtype: str):
 
 
 def test_stamps_round_trip():
-    assert messages.stamp_seconds(HEADER.stamp) == pytest.approx(1234.5678, abs=1e-9)
+    assert stamp_seconds(HEADER.stamp) == pytest.approx(1234.5678, abs=1e-9)
     assert messages.make_header('f', 3.9999999999).stamp.nanosec <= 999999999
 
 
@@ -67,7 +71,7 @@ def test_k4a_markers_round_trip(read_as):
     else:
         observation = messages.from_k4a_markers(msg)
     assert observation.rejected == {}
-    assert messages.stamp_seconds(observation.header.stamp) == pytest.approx(1234.5678)
+    assert stamp_seconds(observation.header.stamp) == pytest.approx(1234.5678)
     assert observation.header.frame_id == 'depth_camera_link'
     assert sorted(observation.bodies) == [3, 12]
     for b, joints in bodies.items():
@@ -219,9 +223,11 @@ def test_an_empty_cloud_says_nobody_is_there():
     assert [f.name for f in msg.fields] == ['x', 'y', 'z', 't', 'person', 'joint', 'label']
 
 
-def test_forecast_trajectory():
+def test_forecast_trajectory_serialised_from_arrays():
     ids, poses, times, _ = forecast()
-    msg = messages.forecast_trajectory(HEADER, ids, poses, times[0])
+    msg = deserialize_message(trajectory_cdr(HEADER, ids, poses, times[0]),
+                              MultiDOFJointTrajectory)
+    assert msg.header == HEADER
     assert msg.joint_names[:2] == ['4/pelvis', '4/r_hip']
     assert msg.joint_names[17] == '9/pelvis' and len(msg.joint_names) == 34
     assert len(msg.points) == 5
@@ -229,21 +235,27 @@ def test_forecast_trajectory():
     assert point.time_from_start.sec == 0
     assert point.time_from_start.nanosec == pytest.approx(0.05e9, abs=1)
     t = point.transforms[17 + JOINT_INDEX['head']].translation
-    np.testing.assert_allclose([t.x, t.y, t.z], poses[1, 2, JOINT_INDEX['head']])
-    assert point.transforms[0].rotation.w == 1.0
+    np.testing.assert_array_equal([t.x, t.y, t.z], poses[1, 2, JOINT_INDEX['head']])
+    assert point.transforms[0].rotation.w == 1.0 and point.transforms[0].rotation.x == 0.0
+    assert not point.velocities and not point.accelerations
 
 
-def test_label_lines_name_the_current_label_and_the_changes():
-    names = ('standing', 'walking', 'sitting down')
-    times = np.arange(1, 51) * 0.02
-    future = np.array([1] * 31 + [0] * 19)
-    assert messages.label_line(7, names, 1, future, times) == '7: walking -> standing in 0.64 s'
-    assert messages.label_line(2, names, 0, np.zeros(50, int), times) == '2: standing'
-    flicker = np.arange(50) % 3
-    line = messages.label_line(1, names, 0, flicker, times, max_changes=2)
-    assert line == '1: standing -> walking in 0.04 s -> sitting down in 0.06 s'
-    text = messages.labels_message([line, '2: standing']).data
-    assert text.splitlines() == [line, '2: standing']
+@pytest.mark.parametrize('frame_id, persons', [('', 0), ('a', 1), ('base_link', 3)])
+def test_trajectory_bytes_read_back_as_rclpy_writes_them(frame_id, persons):
+    """Every alignment case (string lengths, empty sequences) reads back field for field."""
+    poses = np.random.default_rng(persons).normal(size=(persons, 4, 17, 3))
+    header = messages.make_header(frame_id, 1234.5)
+    times = np.arange(1, 5) * DT + 0.013
+    reference = MultiDOFJointTrajectory(
+        header=header, joint_names=[f'{p}/{j}' for p in range(persons) for j in JOINT_NAMES],
+        points=[MultiDOFJointTrajectoryPoint(
+            transforms=[Transform(translation=Vector3(x=x, y=y, z=z))
+                        for x, y, z in np.swapaxes(poses, 0, 1)[k].reshape(-1, 3).tolist()],
+            time_from_start=Duration(sec=0, nanosec=int(round(t * 1e9))))
+            for k, t in enumerate(times)])
+    serialised = trajectory_cdr(header, range(persons), poses, times)
+    assert deserialize_message(serialised, MultiDOFJointTrajectory) == reference
+    assert len(serialised) == len(serialize_message(reference))
 
 
 def test_diagnostics_carry_key_values():

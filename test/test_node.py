@@ -23,6 +23,7 @@ from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_di
                          ros_env, START_TIMEOUT)
 from visualization_msgs.msg import Marker
 
+from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import messages
 
@@ -43,7 +44,7 @@ def distances_ahead(clouds, person: int, observed: np.ndarray, rate: float, star
         mine = points[(points['person'] == person) & (points['joint'] == 0)]
         if not len(mine):
             continue
-        stamp = messages.stamp_seconds(cloud.header.stamp)
+        stamp = stamp_seconds(cloud.header.stamp)
         last = observed[int(round((stamp - start) * rate))][0]
         end = mine[np.argmax(mine['t'])]
         out.append(np.dot([end['x'] - last[0], end['y'] - last[1]], direction[:2]))
@@ -73,7 +74,7 @@ def assert_forecast_every(stamps: np.ndarray, period: float, input_rate: float):
 
 
 def stamps_of(clouds, person: int) -> np.ndarray:
-    return np.array([messages.stamp_seconds(c.header.stamp) for c in clouds
+    return np.array([stamp_seconds(c.header.stamp) for c in clouds
                      if person in set(messages.cloud_array(c)['person'])])
 
 
@@ -121,7 +122,7 @@ def k4a_run(cmu_root):
 
 def clouds_between(run, first: float, last: float):
     return [c for a, c in run.received['points']
-            if first <= messages.stamp_seconds(c.header.stamp) - STAMP0 <= last]
+            if first <= stamp_seconds(c.header.stamp) - STAMP0 <= last]
 
 
 def test_forecasts_come_for_every_person_at_the_expected_rate(k4a_run):
@@ -139,7 +140,7 @@ def test_point_cloud_layout_persons_and_times(k4a_run):
     cloud = clouds_between(k4a_run, 1.5, 2.9)[-1]
     assert [f.name for f in cloud.fields] == ['x', 'y', 'z', 't', 'person', 'joint', 'label']
     assert cloud.header.frame_id == 'depth_camera_link'
-    stamp = messages.stamp_seconds(cloud.header.stamp) - STAMP0
+    stamp = stamp_seconds(cloud.header.stamp) - STAMP0
     # Stamped with an observation's stamp: one of the 30 Hz input stamps.
     assert stamp * 30.0 == pytest.approx(round(stamp * 30.0), abs=1e-3)
     points = messages.cloud_array(cloud)
@@ -303,7 +304,7 @@ def pose_array_run(cmu_root):
 @pytest.mark.parametrize('first, last, rate', [(1.0, 2.48, 50.0), (2.7, 4.5, 30.0)])
 def test_pose_array_forecasts_at_50_and_30_hz_input(pose_array_run, first, last, rate):
     clouds = [c for _, c in pose_array_run.received['points']
-              if first <= messages.stamp_seconds(c.header.stamp) - STAMP0 <= last]
+              if first <= stamp_seconds(c.header.stamp) - STAMP0 <= last]
     stamps = stamps_of(clouds, 0)
     # predict_every 10: 5 forecasts a second whatever the input rate.
     assert len(stamps) >= 4, pose_array_run.log

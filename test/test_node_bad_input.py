@@ -19,6 +19,7 @@ from ros_helpers import (cmu_motion, continued, input_type, latest_diagnostics, 
                          pose_array_ticks, Probe, ros_context)
 from visualization_msgs.msg import Marker
 
+from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
 
 RATE = 30.0
@@ -110,7 +111,7 @@ def clouds(received, first_tick: float, last_tick: float, person: int):
     """Clouds stamped within the ticks that forecast the given person."""
     out = []
     for _, cloud in received['points']:
-        tick = (messages.stamp_seconds(cloud.header.stamp) - STAMP0) * RATE
+        tick = (stamp_seconds(cloud.header.stamp) - STAMP0) * RATE
         if first_tick <= tick <= last_tick and person in messages.cloud_array(cloud)['person']:
             out.append(cloud)
     return out
@@ -186,6 +187,6 @@ def test_warnings_are_throttled(bad_run):
 def test_wrong_pose_count_is_rejected_and_the_person_kept(bad_run):
     assert int(bad_run.pose.diagnostics['wrong_joint_count']) == 1
     assert int(bad_run.pose.diagnostics['gap_reset']) == 0
-    stamps = [messages.stamp_seconds(c.header.stamp) - STAMP0
+    stamps = [stamp_seconds(c.header.stamp) - STAMP0
               for _, c in bad_run.pose.received['points']]
     assert any(s > 1.3 for s in stamps), 'forecasts stopped after the bad PoseArray'

@@ -12,9 +12,9 @@ START = 1000.0
 
 
 def signal(times: np.ndarray) -> np.ndarray:
-    """Make a smooth known motion [N, 17, 3]: a different sine for every coordinate."""
+    """Make a smooth known motion [N, 17, 3] of body size: a sine for every coordinate."""
     phase = np.arange(17 * 3).reshape(17, 3)
-    return np.sin(2.0 * np.pi * 0.7 * times[:, None, None] + phase) + phase * 0.01
+    return 0.05 * np.sin(2.0 * np.pi * 0.7 * times[:, None, None] + phase) + phase * 0.01
 
 
 def feed(tracks: PersonTracks, times, person_id: int = 1):
@@ -183,3 +183,35 @@ def test_due_points_passed_without_a_take_count_as_skipped():
 def test_joints_of_the_wrong_shape_are_a_caller_bug():
     with pytest.raises(ValueError, match='17, 3'):
         PersonTracks(capacity=10).add(1, START, np.zeros((32, 3)))
+
+
+@pytest.mark.parametrize('change, reason', [
+    (lambda x: x + [60.0, 0.0, 0.0], Reason.FAR_AWAY),
+    (lambda x: np.where(np.arange(17)[:, None] == 16, 1e30, x), Reason.FAR_AWAY),
+    (lambda x: np.where(np.arange(17)[:, None] == 3, x + 1.5, x), Reason.LONG_BONES),
+    (lambda x: x + [2.0, 0.0, 0.0], Reason.TOO_FAST),
+])
+def test_frames_no_person_could_make_are_dropped(change, reason):
+    tracks = PersonTracks(capacity=100, max_range=50.0)
+    feed(tracks, START + np.arange(6) * DT)
+    before = history(tracks)
+    stamp = START + 6 * DT
+    result = tracks.add(1, stamp, change(signal(np.array([stamp]))[0]))
+    assert result == (False, 0, (reason,))
+    np.testing.assert_array_equal(history(tracks), before)
+    assert feed(tracks, [stamp + DT])[0].accepted  # the person goes on
+
+
+def test_a_person_who_really_moved_away_comes_back_after_a_gap():
+    tracks = PersonTracks(capacity=100, max_gap=0.25)
+    feed(tracks, START + np.arange(6) * DT)
+    far = signal(np.array([START + 0.5]))[0] + [2.0, 0.0, 0.0]
+    result = tracks.add(1, START + 0.5, far)  # an id the tracker handed to someone else
+    assert result.accepted and result.reasons == (Reason.GAP_RESET,)
+
+
+def test_a_new_person_far_from_the_sensor_is_refused():
+    tracks = PersonTracks(capacity=100, max_range=5.0)
+    result = tracks.add(1, START, signal(np.array([START]))[0] + [6.0, 0.0, 0.0])
+    assert result == (False, 0, (Reason.FAR_AWAY,))
+    assert len(tracks) == 0

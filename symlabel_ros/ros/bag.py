@@ -27,36 +27,29 @@ from rclpy.serialization import serialize_message
 from rclpy.time import Time
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
-from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import String
-from trajectory_msgs.msg import MultiDOFJointTrajectory
-from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros import data, report
 from symlabel_ros.collision import GeometryError
 from symlabel_ros.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
+from symlabel_ros.pipeline import ForecastPipeline, Settings as PipelineSettings
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import DT, RATE_HZ
-from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
                                      persons_refusal, read_messages,
                                      skeleton_connection, type_name)
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
-from symlabel_ros.tracking import PersonTracks, RESETS
 
 TYPESTORE = getattr(Stores, 'ROS2_KILTED', Stores.ROS2_JAZZY)
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 START_NS = 1_700_000_000 * 10 ** 9  # stamp of a made bag's first frame, on the 50 Hz grid
 NODE = '/symlabel'
-OUTPUTS = {f'{NODE}/forecast/points': PointCloud2,
-           f'{NODE}/forecast/trajectory': MultiDOFJointTrajectory,
-           f'{NODE}/labels': String, f'{NODE}/markers': MarkerArray}
 # --outputs: the short names of the node's topics that forecast.bag gets (all by default;
 # the trajectory is the bulk of it, 50 poses of every joint per forecast).
-OUTPUT_NAMES = {'points': f'{NODE}/forecast/points', 'trajectory': f'{NODE}/forecast/trajectory',
-                'labels': f'{NODE}/labels', 'markers': f'{NODE}/markers'}
+OUTPUT_NAMES = {name: f'{NODE}/{topic}' for name, (_, topic) in outputs.TOPICS.items()}
+OUTPUTS = {OUTPUT_NAMES[name]: kind for name, (kind, _) in outputs.TOPICS.items()}
 FORECAST_BAG = 'forecast.bag'
 SEPARATION_PLOT = 'separation.png'
 REPORT_FILES = ('report.json', 'report.md', SEPARATION_PLOT) + report.PLOTS
@@ -79,11 +72,13 @@ class BagWriter:
     def __exit__(self, *exc) -> None:
         self.writer.close()
 
-    def write(self, topic: str, stamp_ns: int, msg) -> None:
+    def write(self, topic: str, stamp_ns: int, msg, msg_type=None) -> None:
+        """Write an rclpy message, or serialised bytes of ``msg_type``."""
         if topic not in self.connections:
             self.connections[topic] = self.writer.add_connection(
-                topic, type_name(type(msg)), typestore=self.typestore)
-        self.writer.write(self.connections[topic], stamp_ns, serialize_message(msg))
+                topic, type_name(msg_type or type(msg)), typestore=self.typestore)
+        data = msg if isinstance(msg, bytes) else serialize_message(msg)
+        self.writer.write(self.connections[topic], stamp_ns, data)
 
 
 def stamp_ns(header) -> int:
@@ -160,38 +155,29 @@ class Tracked:
     problems: Counter   # what the node would count: dropped, filled, reset inputs
 
 
-def track(observations, tracks: PersonTracks, progress: Progress = None) -> Tracked:
-    """Run the node's input handling (SymlabelNode._ingest) over every observation."""
-    events, store, inputs, stamps, problems = [], FrameStore(), 0, [], Counter()
+def track(observations, pipeline: ForecastPipeline, progress: Progress = None) -> Tracked:
+    """Feed every observation through the node's pipeline; keep each due state."""
+    events, store, inputs, stamps = [], FrameStore(), 0, []
     for observation in observations:
         inputs += 1
         if progress:
             progress.update(inputs)
-        problems.update(observation.rejected)
-        if observation.header is None:
-            continue
-        header = observation.header
-        stamp = messages.stamp_seconds(header.stamp)
-        stamps.append(stamp_ns(header))
-        vanished = tracks.set_frame(header.frame_id)
-        for person_id, joints in observation.bodies.items():
-            reasons = tracks.add(person_id, stamp, joints).reasons
-            problems.update(reason.value for reason in reasons)
-            if set(reasons) & set(RESETS):
-                vanished.append(person_id)
-        vanished += tracks.expire(stamp)
-        due = tracks.take_due()
-        frames = np.round((due.times - (tracks.origin or 0.0)) / DT).astype(int)
-        keys = [(tracks.origin, pid) for pid in due.ids]
+        ingested = pipeline.ingest(observation)
+        header, due = pipeline.take_due()
+        if header is not None and ingested.accepted:
+            stamps.append(stamp_ns(header))
+        frames = np.round((due.times - (pipeline.tracks.origin or 0.0)) / DT).astype(int)
+        keys = [(pipeline.tracks.origin, pid) for pid in due.ids]
         for key, last, history in zip(keys, frames, due.history):
             store.add(key, last, history)
-        if due.ids or vanished:
-            events.append(Event(header, due.ids, keys, frames, due.times, due.observed,
-                                vanished))
+        if due.ids or ingested.vanished:
+            events.append(Event(header or observation.header, due.ids, keys, frames,
+                                due.times, due.observed, ingested.vanished))
     if progress:
         progress.close()
+    problems = Counter({k: n for k, n in pipeline.counts.items() if n})
     return Tracked(events, store, inputs, min(stamps, default=0), max(stamps, default=0),
-                   tracks.frame_id, problems)
+                   pipeline.tracks.frame_id, problems)
 
 
 # --- analyze: forecasting ---------------------------------------------------------------
@@ -201,6 +187,7 @@ class Settings:
     """What analyze forecasts with."""
 
     predictor: Predictor
+    pipeline: ForecastPipeline
     horizon_frames: int
     topics: frozenset = frozenset(OUTPUTS)  # written to forecast.bag
     guard: Optional[StreamGuard] = None     # --robot: the guard's view of the recording
@@ -211,22 +198,14 @@ class Settings:
 
 
 def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> Dict:
-    """Build what the node publishes for one due state (as SymlabelNode._publish)."""
-    header, poses = event.header, forecast.poses[rows]
-    ahead = messages.seconds_ahead(forecast.times, event.grid_times,
-                                   messages.stamp_seconds(header.stamp))
-    lines = messages.label_lines(event.ids, settings.predictor.label_names,
-                                 forecast.observed_labels[rows], forecast.labels[rows], ahead)
-    return {
-        f'{NODE}/forecast/points': messages.forecast_points(
-            header, event.ids, event.observed, forecast.observed_labels[rows, -1], poses,
-            ahead, forecast.labels[rows]),
-        f'{NODE}/forecast/trajectory': messages.forecast_trajectory(
-            header, event.ids, poses, ahead.max(axis=0)),
-        f'{NODE}/labels': messages.labels_message(lines),
-        f'{NODE}/markers': markers.forecast_markers(
-            header, event.ids, event.observed, poses, settings.horizon, lines),
-    }
+    """Build what the node publishes for one due state (its pipeline and builders)."""
+    publication = settings.pipeline.publication(event.header, event.ids, event.grid_times,
+                                                event.observed, forecast.rows(rows),
+                                                settings.horizon)
+    if publication is None:
+        return {}
+    wanted = {name for name, topic in OUTPUT_NAMES.items() if topic in settings.topics}
+    return {OUTPUT_NAMES[name]: msg for name, msg in outputs.build(publication, wanted).items()}
 
 
 def batches(events: Sequence[Event], size: int) -> Iterator[List[Event]]:
@@ -270,8 +249,7 @@ def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report
                 continue
             rows = slice(row, row + len(event.ids))
             for topic, msg in output_messages(event, forecast, settings, rows).items():
-                if topic in settings.topics:
-                    bag.write(topic, ns, msg)
+                bag.write(topic, ns, msg, OUTPUTS[topic])
             truth = np.stack([tracked.store.window(key, last + 1, settings.horizon_frames)
                               for key, last in zip(event.keys, event.frames)])
             stamps = np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9)
@@ -298,14 +276,16 @@ def prepare_output(out_dir: Path, force: bool) -> None:
 
 
 def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
-    """(predictor, tracked, topic, input format): the bag checked before the model loads."""
+    """(predictor, pipeline, tracked, topic, format): the bag checked before the model loads."""
     reader = open_bag(path)
     try:
         connection = skeleton_connection(reader, topic, fmt)
         fmt = next(f for f, cls in FORMATS.items() if MSG_TYPES[cls] == connection.msgtype)
         predictor = Predictor.load(model, device)
-        tracks = PersonTracks(predictor.history_frames, predict_every=stride)
-        tracked = track(decode(reader, connection, fmt), tracks,
+        pipeline = ForecastPipeline(PipelineSettings(predictor.history_frames,
+                                                     predict_every=stride),
+                                    predictor.label_names)
+        tracked = track(decode(reader, connection, fmt), pipeline,
                         Progress(connection.msgcount, 'reading', 'messages'))
     finally:
         reader.close()
@@ -313,7 +293,7 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
         raise BagError(f'{path}: nothing to forecast: no person was tracked for '
                        f'{predictor.history_frames} frames '
                        f'({predictor.history_frames * DT:.2f} s) in a row')
-    return predictor, tracked, connection.topic, fmt
+    return predictor, pipeline, tracked, connection.topic, fmt
 
 
 def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
@@ -323,11 +303,12 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
     """Analyse a bag into output/; return the report's summary."""
     start = time.monotonic()
     guard = StreamGuard(*load_robot(robot)) if robot else None
-    predictor, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device, stride)
+    predictor, pipeline, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device,
+                                                        stride)
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
-        settings = Settings(predictor, int(round(horizon * RATE_HZ)),
+        settings = Settings(predictor, pipeline, int(round(horizon * RATE_HZ)),
                             frozenset(OUTPUT_NAMES[name] for name in outputs), guard)
         collector = forecast_all(tracked, settings, writer)
     wall = time.monotonic() - start

@@ -33,6 +33,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from symlabel_ros.collision import assess, Assessment, GeometryError, GuardLimits, \
     RobotGeometry
+from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.parameters import descriptor
 
@@ -160,7 +161,7 @@ class GuardNode(Node):
         except (KeyError, ValueError, TypeError) as error:
             return self._reject(f'malformed forecast cloud: {error!r}')
         now = self.get_clock().now().nanoseconds * 1e-9
-        age = now - messages.stamp_seconds(msg.header.stamp)
+        age = now - stamp_seconds(msg.header.stamp)
         timeout = self._stale_timeout()
         if age > timeout:
             return self._reject(f'forecast {age:.2f} s old (stale_timeout {timeout:.2f} s)')

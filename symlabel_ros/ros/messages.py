@@ -10,15 +10,14 @@ copying (``cloud_array``).
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Mapping, Sequence
+from typing import Dict, Mapping, Sequence
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Pose, PoseArray, Transform, Vector3
+from geometry_msgs.msg import Point, Pose, PoseArray, Vector3
 import numpy as np
 from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header, String
-from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from symlabel_ros.resample import DT
@@ -76,11 +75,6 @@ class Observation:
     header: object = None
     bodies: Dict[int, np.ndarray] = field(default_factory=dict)
     rejected: Dict[str, int] = field(default_factory=dict)
-
-
-def stamp_seconds(stamp) -> float:
-    """Convert a builtin_interfaces/Time (or anything with sec, nanosec) to seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def make_header(frame_id: str, seconds: float) -> Header:
@@ -238,48 +232,6 @@ def cloud_array(msg) -> np.ndarray:
         'itemsize': msg.point_step,
     })
     return np.frombuffer(msg.data, dtype=dtype, count=msg.width * msg.height)
-
-
-def forecast_trajectory(header: Header, person_ids: Sequence[int], poses: np.ndarray,
-                        times: np.ndarray) -> MultiDOFJointTrajectory:
-    """Build joints "<person>/<joint>", one point per future frame ``times`` [H] s ahead."""
-    names = [f'{pid}/{joint}' for pid in person_ids for joint in JOINT_NAMES]
-    frames = np.swapaxes(poses, 0, 1).reshape(poses.shape[1], -1, 3)
-    points = [MultiDOFJointTrajectoryPoint(
-        transforms=[Transform(translation=Vector3(x=x, y=y, z=z)) for x, y, z in frame],
-        time_from_start=_duration(t)) for frame, t in zip(frames.tolist(), times)]
-    return MultiDOFJointTrajectory(header=header, joint_names=names, points=points)
-
-
-def label_line(person_id: int, label_names: Sequence[str], current: int,
-               future: Sequence[int], times: Sequence[float], max_changes: int = 3) -> str:
-    """Write '7: walking -> standing in 0.64 s': current label, forecast changes."""
-    parts = [f'{person_id}: {label_names[current]}']
-    previous = current
-    for label, t in zip(future, times):
-        if label != previous and len(parts) <= max_changes:
-            parts.append(f'{label_names[label]} in {t:.2f} s')
-        previous = label
-    return ' -> '.join(parts)
-
-
-def seconds_ahead(forecast_times: np.ndarray, grid_times: np.ndarray,
-                  stamp: float) -> np.ndarray:
-    """
-    Return [P, H] seconds of each forecast frame after the header stamp ``stamp``.
-
-    Forecasts start on each person's 50 Hz grid (``grid_times`` [P]), but the outputs
-    carry the last observation's stamp, so times are counted from there.
-    """
-    return forecast_times[None] + (np.asarray(grid_times) - stamp)[:, None]
-
-
-def label_lines(person_ids: Sequence[int], label_names: Sequence[str],
-                observed_labels: np.ndarray, labels: np.ndarray,
-                ahead: np.ndarray) -> List[str]:
-    """Write the label line of every person: observed [P, t] and future [P, H] ids."""
-    return [label_line(pid, label_names, observed[-1], future, times)
-            for pid, observed, future, times in zip(person_ids, observed_labels, labels, ahead)]
 
 
 def labels_message(lines: Sequence[str]) -> String:

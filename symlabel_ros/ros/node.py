@@ -30,17 +30,18 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
-from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import Header, String
-from trajectory_msgs.msg import MultiDOFJointTrajectory
+from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
+from symlabel_ros.pipeline import count_keys, ForecastPipeline, Refusal, Settings, \
+    stamp_seconds
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.resample import DT, RATE_HZ
-from symlabel_ros.ros import markers, messages
+from symlabel_ros.ros import markers, messages, outputs
+from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
-from symlabel_ros.tracking import PersonTracks, Reason, RESETS
+from symlabel_ros.tracking import Reason
 
 INPUT_FORMATS = ('k4a_markers', 'pose_array')
 # Sensor-data QoS (best effort, volatile), but deep enough to hold a second of 60 Hz
@@ -52,10 +53,23 @@ INPUT_QOS = QoSProfile(depth=60, reliability=qos_profile_sensor_data.reliability
 DEVICES = ('cpu', 'cuda')
 LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
-COUNTERS = tuple(r.value for r in Reason) + (
-    messages.BAD_MARKER_ID, messages.WRONG_JOINT_COUNT, messages.MALFORMED_MESSAGE, SKIPPED)
+DROPPED = 'inputs_dropped'
+RESTARTS = 'inference_restarts'
+COUNTERS = tuple(count_keys()) + (
+    messages.BAD_MARKER_ID, messages.WRONG_JOINT_COUNT, messages.MALFORMED_MESSAGE, SKIPPED,
+    DROPPED, RESTARTS)
 # Counters that are routine (occluded joints, persons leaving), not a sign of trouble.
 ROUTINE = (Reason.NAN_FILLED.value, Reason.EXPIRED.value)
+# /diagnostics levels of lag: the age of published forecasts (their input's stamp to
+# publication, on the node's clock) and the time input waited before the node read it.
+AGE_WARN_S, AGE_ERROR_S = 0.2, 1.0
+QUEUE_WARN_S = 0.1
+# Stamps further than this behind the node's clock are on another clock (a replay
+# without use_sim_time), not a lag: the age is reported but not judged.
+OTHER_CLOCK_S = 60.0
+# The inference watchdog: a forecast that takes this many times the p99 latency, and
+# at least WATCHDOG_MIN_S, has hung; the inference process is killed and restarted.
+WATCHDOG_FACTOR, WATCHDOG_MIN_S, WATCHDOG_PERIOD_S = 10.0, 0.5, 0.25
 WARNINGS = {
     Reason.NAN_FILLED: 'filled NaN joints from the last pose',
     Reason.NAN_DROPPED: 'dropped a frame with too many NaN joints',
@@ -64,6 +78,16 @@ WARNINGS = {
     Reason.GAP_RESET: 'reset a history after a gap longer than max_gap',
     Reason.FRAME_RESET: 'input frame_id changed: reset every history',
     Reason.MAX_PERSONS: 'ignored a person beyond max_persons',
+    Reason.FAR_AWAY: 'dropped a frame with joints beyond max_range of the sensor',
+    Reason.LONG_BONES: 'dropped a frame with bones longer than any person has',
+    Reason.TOO_FAST: 'dropped a frame that moved a person faster than anyone runs',
+    Refusal.STAMP_INVALID: 'dropped a message whose stamp has nanosec >= 1e9',
+    Refusal.STAMP_JUMP: 'dropped a message whose stamp jumped beyond stamp_tolerance',
+    Refusal.STAMP_AHEAD: 'dropped a message stamped beyond stamp_tolerance ahead of the '
+                         "node's clock",
+    Refusal.FRAME_ID_EMPTY: 'dropped a message with an empty frame_id',
+    Refusal.TIMELINE_RESET: 'input stamps moved for good: reset every history',
+    Refusal.FORECAST_NOT_FINITE: 'dropped a forecast with non-finite values',
     messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
     messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
     messages.MALFORMED_MESSAGE: 'dropped a message that is no well-formed MarkerArray',
@@ -83,6 +107,10 @@ START_UP_PARAMETERS = (
     ('max_persons', 8, 'persons tracked at most', (1, 64)),
     ('track_timeout', 1.0, 's a person may go unseen before it is dropped', (0.05, 60.0)),
     ('max_gap', 0.25, 's between frames above which a history restarts', (0.02, 2.0)),
+    ('stamp_tolerance', 1.0, 's a message stamp may jump from the ones before (unless the '
+     "next message confirms the jump) or lie ahead of the node's clock", (0.1, 60.0)),
+    ('max_range', 50.0, 'm from the input frame origin beyond which joints are rejected',
+     (1.0, 1000.0)),
 )
 # Changeable at run time (ros2 param set); warmup too, whose default is the model's.
 RUN_TIME_PARAMETERS = (
@@ -109,23 +137,28 @@ class SymlabelNode(Node):
         # The first forecast initialises torch (slow); do it before input arrives.
         self._predictor.forecast(np.zeros((1, self._predictor.history_frames, NUM_JOINTS, 3)), 1)
         self._lock = threading.Lock()
-        self._tracks = PersonTracks(
+        self._pipeline = ForecastPipeline(Settings(
             self._predictor.history_frames, self._param('max_gap'),
             self._param('track_timeout'), self._param('max_persons'),
-            self._param('predict_every'))
+            self._param('predict_every'), self._param('stamp_tolerance'),
+            self._param('max_range')), self._predictor.label_names)
         self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
         self._publish_markers = self._param('publish_markers')
-        refusal = self._refusal(self._horizon, self._tracks.predict_every)
+        refusal = self._refusal(self._horizon, self._pipeline.predict_every)
         if refusal:
             raise StartupError(refusal)
-        self._counts = Counter(dict.fromkeys(COUNTERS, 0))
-        self._reported = Counter(self._counts)
+        self._reported = Counter(dict.fromkeys(COUNTERS, 0))
         self._latencies = deque(maxlen=LATENCY_WINDOW)
+        self._ages = deque(maxlen=LATENCY_WINDOW)
+        self._input_watch = InputWatch()
         self._window = {'inputs': 0, 'forecasts': 0, 'since': time.monotonic()}
-        self._last_header, self._anchor = None, None
+        self._anchor = None
+        self._in_flight = None    # monotonic start of the forecast running now
+        self._stall = ''          # why the watchdog restarted inference, until reported
         self._warn_loggers = {}
         self._create_interfaces()
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
             f'forecasting {self._horizon:.2f} s ahead from {self._predictor.history_frames} '
             f'frames of {self._param("input_format")} on {self._subscription.topic_name}; '
@@ -187,17 +220,16 @@ class SymlabelNode(Node):
             MarkerArray if raw else PoseArray, 'skeletons', self._on_skeletons, INPUT_QOS,
             raw=raw)
         reliable = QoSProfile(depth=10)
-        self._points_pub = self.create_publisher(PointCloud2, '~/forecast/points', reliable)
-        self._trajectory_pub = self.create_publisher(
-            MultiDOFJointTrajectory, '~/forecast/trajectory', reliable)
-        self._labels_pub = self.create_publisher(String, '~/labels', reliable)
-        self._markers_pub = self.create_publisher(MarkerArray, '~/markers', reliable)
+        self._outputs = {name: self.create_publisher(kind, f'~/{topic}', reliable)
+                         for name, (kind, topic) in outputs.TOPICS.items()}
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', reliable)
         self._wake, self._stopping = threading.Event(), False
         self._inference = threading.Thread(target=self._inference_loop,
                                            name='symlabel_inference', daemon=True)
         self._inference.start()
-        self.create_timer(1.0, self._diagnose, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0, self._diagnose, clock=steady)
+        self.create_timer(WATCHDOG_PERIOD_S, self._watchdog, clock=steady)
 
     # --- parameters -----------------------------------------------------------------------
 
@@ -210,72 +242,48 @@ class SymlabelNode(Node):
                     'next one')
         return ''
 
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
+    def _check_parameters(self, parameters) -> SetParametersResult:
+        """Accept or refuse a change as a whole (ranges are the descriptors' job)."""
         changes = {p.name: p.value for p in parameters}
         refusal = self._refusal(changes.get('horizon', self._horizon),
-                                changes.get('predict_every', self._tracks.predict_every))
-        if refusal:
-            return SetParametersResult(successful=False, reason=refusal)
-        if changes.get('publish_markers') is False:
-            self._markers_pub.publish(markers.delete_all(self._header()))
-        self._apply(changes)
-        return SetParametersResult(successful=True)
+                                changes.get('predict_every', self._pipeline.predict_every))
+        return SetParametersResult(successful=not refusal, reason=refusal)
 
-    def _apply(self, changes):
+    def _apply_parameters(self, parameters):
+        """Apply an accepted change."""
+        changes = {p.name: p.value for p in parameters}
         with self._lock:
             self._horizon = changes.get('horizon', self._horizon)
             self._warmup = changes.get('warmup', self._warmup)
             self._publish_markers = changes.get('publish_markers', self._publish_markers)
-            self._tracks.predict_every = changes.get('predict_every',
-                                                     self._tracks.predict_every)
+            self._pipeline.predict_every = changes.get('predict_every',
+                                                       self._pipeline.predict_every)
+        if changes.get('publish_markers') is False:
+            self._outputs['markers'].publish(markers.delete_all(self._header()))
 
     # --- input ----------------------------------------------------------------------------
 
-    def _on_skeletons(self, msg):
+    def _on_skeletons(self, msg, info):
         observation = self._decode(msg)
+        clock = self.get_clock().now().nanoseconds * 1e-9
         with self._lock:
-            vanished = self._ingest(observation)
-            nobody = observation.header is not None and not self._tracks.tracks
-        if nobody:  # a guard must tell "nobody there" from "the forecaster died"
-            self._points_pub.publish(messages.empty_cloud(observation.header))
+            self._window['inputs'] += 1
+            self._input_watch.note(info)
+            ingested = self._pipeline.ingest(observation, clock)
+            if ingested.accepted:  # the stamp clock, for expiring persons between inputs
+                self._anchor = (stamp_seconds(observation.header.stamp), time.monotonic())
+        self._warn(ingested.counted)
+        if ingested.nobody:  # a guard must tell "nobody there" from "the forecaster died"
+            self._outputs['points'].publish(messages.empty_cloud(observation.header))
         self._wake.set()
-        self._delete_markers(vanished)
+        self._delete_markers(ingested.vanished)
 
-    def _ingest(self, observation: messages.Observation):
-        """Add one message to the histories; ids whose markers must go (lock held)."""
-        self._window['inputs'] += 1
-        for reason, count in observation.rejected.items():
-            self._count(reason, count)
-        if observation.header is None:
-            return []
-        header = observation.header
-        stamp = messages.stamp_seconds(header.stamp)
-        vanished = self._tracks.set_frame(header.frame_id)
-        if vanished:
-            self._count(Reason.FRAME_RESET)
-        for person_id, joints in observation.bodies.items():
-            result = self._tracks.add(person_id, stamp, joints)
-            if result.accepted:  # outputs carry the stamp of the newest accepted input
-                self._last_header, self._anchor = header, (stamp, time.monotonic())
-            for reason in result.reasons:
-                self._count(reason)
-                if reason in RESETS:
-                    vanished.append(person_id)
-        return vanished + self._expire(stamp)
-
-    def _expire(self, now: float):
-        expired = self._tracks.expire(now)
-        self._count(Reason.EXPIRED, len(expired))
-        return expired
-
-    def _count(self, reason: str, count: int = 1):
-        if not count:
-            return
-        self._counts[reason] += count
-        if reason in WARNINGS:
-            self._warn_logger(reason).warning(
-                f'{WARNINGS[reason]} ({self._counts[reason]} so far)',
-                throttle_duration_sec=2.0)
+    def _warn(self, counted: Counter):
+        for reason, count in counted.items():
+            if count and reason in WARNINGS:
+                self._warn_logger(reason).warning(
+                    f'{WARNINGS[reason]} ({self._pipeline.counts[reason]} so far)',
+                    throttle_duration_sec=2.0)
 
     def _warn_logger(self, reason: str):
         """One child logger per reason, so that throttling one does not mute the others."""
@@ -305,48 +313,75 @@ class SymlabelNode(Node):
         self._stopping = True
         if hasattr(self, '_wake'):
             self._wake.set()
-            self._inference.join(5.0)
+            self._predictor.kill()  # whatever the inference process does, it ends now
+            self._inference.join(1.0)
         if hasattr(self, '_predictor'):
             self._predictor.close()
         return super().destroy_node()
 
     def _forecast(self):
         with self._lock:
-            due = self._tracks.take_due()
-            header, horizon, warmup = self._last_header, self._horizon, self._warmup
+            header, due = self._pipeline.take_due()
+            horizon, warmup = self._horizon, self._warmup
+            wanted = self._wanted_outputs()
         if not due.ids:
             return
-        start = time.perf_counter()
-        forecast = self._predictor.forecast(due.history, int(round(horizon * RATE_HZ)), warmup)
+        start = time.monotonic()
+        self._in_flight = start
+        try:
+            forecast = self._predictor.forecast(due.history, int(round(horizon * RATE_HZ)),
+                                                warmup)
+        finally:
+            self._in_flight = None
         with self._lock:
-            self._latencies.append(time.perf_counter() - start)
+            self._latencies.append(time.monotonic() - start)
             self._window['forecasts'] += len(due.ids)
-        self._publish(header, due, forecast, horizon)
+            publication = self._pipeline.publication(header, due.ids, due.times, due.observed,
+                                                     forecast, horizon)
+        if publication is None:
+            return
+        for name, msg in outputs.build(publication, wanted).items():
+            self._outputs[name].publish(msg)
+        age = self.get_clock().now().nanoseconds * 1e-9 - stamp_seconds(header.stamp)
+        with self._lock:
+            self._ages.append(age)
 
-    def _publish(self, header, due, forecast, horizon: float):
-        ahead = messages.seconds_ahead(forecast.times, due.times,
-                                       messages.stamp_seconds(header.stamp))
-        self._points_pub.publish(messages.forecast_points(
-            header, due.ids, due.observed, forecast.observed_labels[:, -1], forecast.poses,
-            ahead, forecast.labels))
-        if self._trajectory_pub.get_subscription_count():
-            self._trajectory_pub.publish(messages.forecast_trajectory(
-                header, due.ids, forecast.poses, ahead.max(axis=0)))
-        lines = messages.label_lines(due.ids, self._predictor.label_names,
-                                     forecast.observed_labels, forecast.labels, ahead)
-        self._labels_pub.publish(messages.labels_message(lines))
-        if self._publish_markers and self._markers_pub.get_subscription_count():
-            self._markers_pub.publish(markers.forecast_markers(
-                header, due.ids, due.observed, forecast.poses, horizon, lines))
+    def _wanted_outputs(self):
+        """Name the outputs someone listens to; the point cloud always (the guard's beat)."""
+        wanted = {name for name, publisher in self._outputs.items()
+                  if publisher.get_subscription_count()}
+        if not self._publish_markers:
+            wanted.discard('markers')
+        return wanted | {'points'}
 
     def _delete_markers(self, person_ids):
         if person_ids and self._publish_markers:
-            self._markers_pub.publish(markers.deleted_markers(self._header(), person_ids))
+            self._outputs['markers'].publish(markers.deleted_markers(self._header(), person_ids))
 
     def _header(self):
-        return self._last_header or messages.make_header('', 0.0)
+        return self._pipeline.header or messages.make_header('', 0.0)
 
-    # --- diagnostics ----------------------------------------------------------------------
+    # --- watchdog and diagnostics ---------------------------------------------------------
+
+    def _watchdog_bound(self) -> float:
+        """Seconds after which a forecast counts as hung."""
+        with self._lock:
+            latencies = np.array(self._latencies) if self._latencies else np.zeros(1)
+        return max(WATCHDOG_MIN_S, WATCHDOG_FACTOR * float(np.percentile(latencies, 99)))
+
+    def _watchdog(self):
+        started = self._in_flight
+        if started is None or self._stall:
+            return
+        elapsed, bound = time.monotonic() - started, self._watchdog_bound()
+        if elapsed <= bound:
+            return
+        restarted = self._predictor.kill()
+        self._stall = (f'inference hung: no forecast for {elapsed:.2f} s (bound '
+                       f'{bound:.2f} s); ' + ('inference process restarted' if restarted
+                                              else 'engine cannot be restarted'))
+        self.get_logger().error(self._stall)
+        self._diagnose()  # say so now, not at the next report
 
     def _diagnose(self):
         with self._lock:
@@ -362,37 +397,77 @@ class SymlabelNode(Node):
         if self._anchor is None:
             return []
         stamp, arrival = self._anchor
-        return self._expire(stamp + time.monotonic() - arrival)
+        return self._pipeline.expire(stamp + time.monotonic() - arrival)
+
+    def _counts(self) -> Counter:
+        counts = Counter(dict.fromkeys(COUNTERS, 0))
+        counts.update(self._pipeline.counts)
+        counts[SKIPPED] = self._pipeline.tracks.skipped
+        counts[DROPPED] = self._input_watch.dropped
+        counts[RESTARTS] = self._predictor.restarts
+        return counts
 
     def _report(self):
         """Diagnostic values, level and summary of the window since the last report."""
         now = time.monotonic()
         elapsed = max(now - self._window['since'], 1e-9)
         latencies = np.array(self._latencies) * 1000.0 if self._latencies else np.zeros(1)
-        self._counts[SKIPPED] = self._tracks.skipped
+        ages = np.array(self._ages) * 1000.0 if self._ages else np.zeros(1)
+        counts = self._counts()
         values = {
             'input_rate_hz': f'{self._window["inputs"] / elapsed:.1f}',
             'forecasts_per_s': f'{self._window["forecasts"] / elapsed:.1f}',
             'inference_latency_median_ms': f'{np.median(latencies):.1f}',
             'inference_latency_p99_ms': f'{np.percentile(latencies, 99):.1f}',
-            'tracked_persons': len(self._tracks),
-            **self._counts,
+            'forecast_age_median_ms': f'{np.median(ages):.1f}',
+            'forecast_age_p99_ms': f'{np.percentile(ages, 99):.1f}',
+            'input_queue_delay_p99_ms': f'{self._input_watch.delay_ms(99):.1f}',
+            'tracked_persons': len(self._pipeline.tracks),
+            **counts,
         }
         self._window = {'inputs': 0, 'forecasts': 0, 'since': now}
-        new = {k: self._counts[k] - self._reported[k] for k in COUNTERS
-               if k not in ROUTINE and self._counts[k] > self._reported[k]}
-        self._reported = Counter(self._counts)
-        problems = []
+        new = {k: counts[k] - self._reported[k] for k in COUNTERS
+               if k not in ROUTINE and counts[k] > self._reported[k]}
+        self._reported = counts
+        errors, warnings = self._lag(ages / 1000.0, new, values)
+        if self._stall:
+            errors.insert(0, self._stall)
+            self._stall = ''
+        new.pop(RESTARTS, None)
+        if new:
+            warnings.append('input problems: ' + ', '.join(f'{k} +{n}' for k, n in new.items()))
+        if errors:
+            return values, DiagnosticStatus.ERROR, '; '.join(errors + warnings)
+        if warnings:
+            return values, DiagnosticStatus.WARN, '; '.join(warnings)
+        return values, DiagnosticStatus.OK, f'tracking {len(self._pipeline.tracks)} persons'
+
+    def _lag(self, ages: np.ndarray, new: dict, values: dict):
+        """(errors, warnings) about keeping up: skipped, dropped, waiting input, old output."""
+        errors, warnings = [], []
         skipped = new.pop(SKIPPED, 0)
         if skipped:  # overload, not bad input: say what it means
-            problems.append(f'behind the input: {skipped} due forecasts skipped (newest '
+            warnings.append(f'behind the input: {skipped} due forecasts skipped (newest '
                             f'input first), {values["forecasts_per_s"]} person forecasts/s, '
                             f'inference {values["inference_latency_median_ms"]} ms')
-        if new:
-            problems.append('input problems: ' + ', '.join(f'{k} +{n}' for k, n in new.items()))
-        if problems:
-            return values, DiagnosticStatus.WARN, '; '.join(problems)
-        return values, DiagnosticStatus.OK, f'tracking {len(self._tracks)} persons'
+        dropped = new.pop(DROPPED, 0)
+        if dropped:
+            warnings.append(f'{dropped} input messages lost before the node read them')
+        if self._input_watch.delay_ms(99) > QUEUE_WARN_S * 1000.0:
+            warnings.append(f'input waits {values["input_queue_delay_p99_ms"]} ms (p99) '
+                            'before it is read')
+        if not self._ages:
+            return errors, warnings
+        median, p99 = float(np.median(ages)), float(np.percentile(ages, 99))
+        if median > OTHER_CLOCK_S:
+            warnings.append(f"input stamps are {median:.0f} s behind the node's clock (a "
+                            'replay without use_sim_time?): forecast age not judged')
+        elif median > AGE_ERROR_S:
+            errors.append(f'forecasts are {median * 1000:.0f} ms old (median) when '
+                          'published: the node lags')
+        elif p99 > AGE_WARN_S:
+            warnings.append(f'forecasts up to {p99 * 1000:.0f} ms old (p99) when published')
+        return errors, warnings
 
 
 def usage() -> str:

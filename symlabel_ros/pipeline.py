@@ -1,0 +1,231 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The forecaster's one path from decoded skeleton messages to what it publishes.
+
+The node and the bag analysis feed every message to ``ForecastPipeline.ingest``, take
+the persons due for a forecast with ``take_due`` and turn a forecast into a
+``Publication`` (arrays: who, where, when, which labels); ``ros/outputs.py`` builds the
+messages of a Publication for both. Everything the pipeline refuses is counted in
+``counts`` under the keys of ``tracking.Reason`` and ``Refusal``.
+
+A message's stamp is checked before it touches any history: one stamp far in the future
+would otherwise expire every real person and leave a phantom holding a slot.
+
+ROS-free: a header is anything with ``frame_id`` and ``stamp.sec`` / ``stamp.nanosec``.
+"""
+
+from collections import Counter
+from dataclasses import dataclass, field
+import enum
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from symlabel_ros.tracking import Due, PersonTracks, Reason, RESETS
+
+NANOSEC_PER_SEC = 1_000_000_000
+
+
+class Refusal(str, enum.Enum):
+    """Whole messages (or forecasts) the pipeline refuses; values are counter keys."""
+
+    STAMP_INVALID = 'stamp_invalid'
+    STAMP_JUMP = 'stamp_jump'
+    STAMP_AHEAD = 'stamp_ahead_of_clock'
+    FRAME_ID_EMPTY = 'frame_id_empty'
+    TIMELINE_RESET = 'timeline_reset'
+    FORECAST_NOT_FINITE = 'forecast_not_finite'
+
+
+@dataclass
+class Settings:
+    """How persons are tracked and which input is believed (the node's parameters)."""
+
+    history_frames: int
+    max_gap: float = 0.25
+    track_timeout: float = 1.0
+    max_persons: int = 8
+    predict_every: int = 1
+    # s a stamp may jump from the stamps before it (a second message near the new time
+    # confirms a real jump: a restarted tracker, a looped bag) or lie ahead of the clock.
+    stamp_tolerance: float = 1.0
+    max_range: float = 50.0  # m from the frame's origin (the sensor) a joint may lie
+
+
+@dataclass
+class Ingested:
+    """What one message did: ids whose outputs must go, what it counted, nobody left."""
+
+    vanished: List[int] = field(default_factory=list)
+    counted: Counter = field(default_factory=Counter)
+    nobody: bool = False
+    accepted: bool = False
+
+
+@dataclass
+class Publication:
+    """A forecast as published: observed [P, 17, 3], poses [P, H, 17, 3], labels [P, H]."""
+
+    header: object
+    ids: Tuple[int, ...]
+    observed: np.ndarray
+    current_labels: np.ndarray   # [P] the label of the latest observed frame
+    poses: np.ndarray
+    ahead: np.ndarray            # [P, H] s of each frame after the header stamp
+    labels: np.ndarray
+    lines: List[str]             # '7: walking -> standing in 0.64 s', one per person
+    horizon: float
+
+
+def stamp_seconds(stamp) -> float:
+    """Convert a builtin_interfaces/Time (or anything with sec, nanosec) to seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def seconds_ahead(forecast_times: np.ndarray, grid_times: np.ndarray,
+                  stamp: float) -> np.ndarray:
+    """
+    Return [P, H] seconds of each forecast frame after the header stamp ``stamp``.
+
+    Forecasts start on each person's 50 Hz grid (``grid_times`` [P]), but the outputs
+    carry the last observation's stamp, so times are counted from there.
+    """
+    return forecast_times[None] + (np.asarray(grid_times) - stamp)[:, None]
+
+
+def label_line(person_id: int, label_names: Sequence[str], current: int,
+               future: Sequence[int], times: Sequence[float], max_changes: int = 3) -> str:
+    """Write '7: walking -> standing in 0.64 s': current label, forecast changes."""
+    parts = [f'{person_id}: {label_names[current]}']
+    previous = current
+    for label, t in zip(future, times):
+        if label != previous and len(parts) <= max_changes:
+            parts.append(f'{label_names[label]} in {t:.2f} s')
+        previous = label
+    return ' -> '.join(parts)
+
+
+class ForecastPipeline:
+    """Per-person histories from messages, and forecasts as what to publish."""
+
+    def __init__(self, settings: Settings, label_names: Sequence[str]):
+        self.settings = settings
+        self.label_names = tuple(label_names)
+        self.tracks = PersonTracks(settings.history_frames, settings.max_gap,
+                                   settings.track_timeout, settings.max_persons,
+                                   settings.predict_every, settings.max_range)
+        self.counts: Counter = Counter()
+        self.header = None           # of the newest accepted message: outputs carry it
+        self._timeline: Optional[float] = None   # stamp of the newest accepted message
+        self._jump: Optional[float] = None       # a stamp off the timeline, unconfirmed
+
+    @property
+    def predict_every(self) -> int:
+        return self.tracks.predict_every
+
+    @predict_every.setter
+    def predict_every(self, value: int) -> None:
+        self.tracks.predict_every = int(value)
+
+    # --- input ----------------------------------------------------------------------------
+
+    def ingest(self, observation, clock: Optional[float] = None) -> Ingested:
+        """
+        Add one decoded message (``messages.Observation``) to the histories.
+
+        ``clock`` is the receiver's time in the stamps' time base (the node's ROS
+        clock), None or 0 where there is none (bag analysis, sim time before /clock).
+        """
+        result = Ingested(counted=Counter(observation.rejected))
+        header = observation.header
+        refusal = None if header is None else self._refusal(header, clock)
+        if header is None or refusal is not None:
+            if refusal is not None:
+                result.counted[refusal.value] += 1
+            return self._counted(result)
+        stamp = stamp_seconds(header.stamp)
+        if self._timeline is not None and abs(stamp - self._timeline) > \
+                self.settings.stamp_tolerance:   # a confirmed jump: the old time is gone
+            result.counted[Refusal.TIMELINE_RESET.value] += 1
+            result.vanished += self.tracks.drop_all()
+        self._timeline, self._jump = stamp, None
+        dropped = self.tracks.set_frame(header.frame_id)
+        if dropped:
+            result.counted[Reason.FRAME_RESET.value] += 1
+            result.vanished += dropped
+        for person_id, joints in observation.bodies.items():
+            added = self.tracks.add(person_id, stamp, joints)
+            if added.accepted:
+                result.accepted = True
+            for reason in added.reasons:
+                result.counted[reason.value] += 1
+                if reason in RESETS:
+                    result.vanished.append(person_id)
+        if result.accepted:
+            self.header = header
+        result.vanished += self.expire(stamp, result.counted)
+        result.nobody = not self.tracks.tracks
+        return self._counted(result)
+
+    def _refusal(self, header, clock: Optional[float]) -> Optional[Refusal]:
+        """Why a message's header cannot be believed, or None."""
+        if not 0 <= header.stamp.nanosec < NANOSEC_PER_SEC:
+            return Refusal.STAMP_INVALID
+        if not header.frame_id:
+            return Refusal.FRAME_ID_EMPTY
+        stamp, tolerance = stamp_seconds(header.stamp), self.settings.stamp_tolerance
+        if clock and stamp - clock > tolerance:
+            return Refusal.STAMP_AHEAD
+        if self._timeline is None or abs(stamp - self._timeline) <= tolerance:
+            return None
+        if self._jump is not None and abs(stamp - self._jump) <= tolerance:
+            return None   # the second message at the new time: ingest resets the tracks
+        self._jump = stamp
+        return Refusal.STAMP_JUMP
+
+    def _counted(self, result: Ingested) -> Ingested:
+        self.counts.update(result.counted)
+        return result
+
+    def expire(self, now: float, counted: Optional[Counter] = None) -> List[int]:
+        """Drop persons unseen for track_timeout before ``now`` (stamp time); their ids."""
+        gone = self.tracks.expire(now)
+        if gone:
+            (self.counts if counted is None else counted)[Reason.EXPIRED.value] += len(gone)
+        return gone
+
+    def take_due(self) -> Tuple[object, Due]:
+        """Return the header outputs carry and the persons due for a forecast."""
+        return self.header, self.tracks.take_due()
+
+    # --- output ---------------------------------------------------------------------------
+
+    def publication(self, header, ids: Sequence[int], grid_times: np.ndarray,
+                    observed: np.ndarray, forecast, horizon: float) -> Optional[Publication]:
+        """
+        Turn the forecast of persons ``ids`` into what is published; None if none is left.
+
+        A forecast with a non-finite value (never seen, but the cloud must never carry
+        one) is dropped and counted.
+        """
+        finite = np.isfinite(forecast.poses).all(axis=(1, 2, 3))
+        if not finite.all():
+            self.counts[Refusal.FORECAST_NOT_FINITE.value] += int((~finite).sum())
+            if not finite.any():
+                return None
+            keep = np.flatnonzero(finite)
+            ids, grid_times, observed = ([ids[k] for k in keep], np.asarray(grid_times)[keep],
+                                         np.asarray(observed)[keep])
+            forecast = forecast.rows(keep)
+        ahead = seconds_ahead(forecast.times, grid_times, stamp_seconds(header.stamp))
+        current = forecast.observed_labels[:, -1]
+        lines = [label_line(pid, self.label_names, now, future, times)
+                 for pid, now, future, times in zip(ids, current, forecast.labels, ahead)]
+        return Publication(header, tuple(ids), np.asarray(observed), current, forecast.poses,
+                           ahead, forecast.labels, lines, horizon)
+
+
+def count_keys() -> Dict[str, int]:
+    """Every counter key of the pipeline, at zero (for diagnostics that list them all)."""
+    return dict.fromkeys([r.value for r in Reason] + [r.value for r in Refusal], 0)
