@@ -5,8 +5,10 @@ Bad input never stops the node: it keeps serving the good person and counts the 
 
 Person 1 walks through every phase of a 30 Hz Azure Kinect stream; person 2 (and two
 extra bodies) carry the faults: NaN joints, garbage marker ids, truncated messages,
-persons beyond max_persons, a duplicated and a backwards stamp, a 2 s gap, and finally a frame_id
-change for everyone. A second node takes PoseArrays with a wrong joint count.
+persons beyond max_persons, implausible joints (1e30, bones of metres, teleports), messages
+with a far-future stamp, an invalid nanosec or an empty frame_id, a duplicated and a
+backwards stamp, a 2 s gap, and finally a frame_id change for everyone. A second node
+takes PoseArrays with a wrong joint count.
 """
 
 from types import SimpleNamespace
@@ -21,6 +23,7 @@ from visualization_msgs.msg import Marker
 
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
+from symlabel_ros.skeleton import JOINT_INDEX
 
 RATE = 30.0
 STAMP0 = 2000.0
@@ -54,18 +57,44 @@ def k4a_tick(walk: np.ndarray, wash: np.ndarray, i: int):
     if GARBAGE_FROM <= i < REPEAT_FROM:
         bodies[3] = walk[i] + [0.0, -2.0, 0.0]
         bodies[4] = walk[i] + [0.0, -4.0, 0.0]  # beyond max_persons
+        bodies[2] = implausible(bodies[2], i)
     msg = messages.k4a_markers(messages.make_header(frame_id, stamp_of(i)), bodies)
     if GARBAGE_FROM <= i < REPEAT_FROM:
         header = msg.markers[0].header
         msg.markers += [Marker(header=header, id=-5), Marker(header=header, id=2 * 100 + 40)]
         if i % 4 == 0:  # serialised bytes cut short: a malformed message
             return [msg, bytes(serialize_message(msg))[:1000]]
+        return [msg, bad_header(walk[i], i)]
     if not REPEAT_FROM <= i < GAP_FROM:
         return [msg]
     if i % 2:
         return [msg, msg]  # the same stamps again
     old = messages.make_header(frame_id, stamp_of(i) - 0.5)
     return [messages.k4a_markers(old, {1: walk[i - 15]}), msg]
+
+
+def implausible(joints: np.ndarray, i: int) -> np.ndarray:
+    """Person 2 as no tracker should see a person: every third tick a new fault."""
+    joints = joints.copy()
+    if i % 3 == 0:
+        joints[JOINT_INDEX['l_wrist']] = 1e30
+    elif i % 3 == 1:
+        joints[JOINT_INDEX['head']] += [0.0, 0.0, 2.0]  # a neck of 2 m
+    else:
+        joints += [10.0, 0.0, 0.0]  # 10 m in one frame
+    return joints
+
+
+def bad_header(joints: np.ndarray, i: int):
+    """Make a message of a new body 5 with a header the node must not believe."""
+    if i % 4 == 1:  # far in the future: would expire everyone, leave a phantom
+        header = messages.make_header(FRAME, 2.0 ** 31 - 1)
+    elif i % 4 == 2:
+        header = messages.make_header(FRAME, stamp_of(i))
+        header.stamp.nanosec = 4294967295
+    else:
+        header = messages.make_header('', stamp_of(i))
+    return messages.k4a_markers(header, {5: joints + [0.0, 3.0, 0.0]})
 
 
 @pytest.fixture(scope='module')
@@ -142,6 +171,28 @@ def test_diagnostics_count_every_fault(bad_run):
     assert counts['gap_reset'] >= 1
     assert counts['frame_id_reset'] == 1
     assert counts['track_expired'] >= 1  # the extra body 3 left for good
+    for fault in ('implausible_distance', 'implausible_bones', 'implausible_speed',
+                  'stamp_ahead_of_clock', 'stamp_invalid', 'frame_id_empty'):
+        assert counts[fault] >= 2, fault
+    assert counts['timeline_reset'] == 0
+
+
+def test_no_bad_header_expires_anyone_or_leaves_a_phantom(bad_run):
+    persons = {int(p) for _, cloud in bad_run.k4a.received['points']
+               for p in set(messages.cloud_array(cloud)['person'].tolist())}
+    assert 5 not in persons
+    assert int(bad_run.k4a.diagnostics['tracked_persons']) <= 2
+
+
+def test_published_clouds_hold_only_plausible_points(bad_run):
+    for _, cloud in bad_run.k4a.received['points']:
+        points = messages.cloud_array(cloud)
+        xyz = np.stack([points['x'], points['y'], points['z']], axis=-1)
+        assert np.isfinite(xyz).all() and np.abs(xyz).max(initial=0.0) < 20.0
+
+
+def test_no_traceback_from_any_bad_input(bad_run):
+    assert 'Traceback' not in bad_run.k4a_log
 
 
 def test_forecasts_inference_cannot_keep_up_with_are_counted_as_skipped(bad_run):

@@ -28,6 +28,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from std_msgs.msg import Header
@@ -504,11 +505,20 @@ def main(args=None) -> int:
     if '-h' in own or '--help' in own:
         print(usage())
         return 0
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=args)
+    except rclpy_implementation.RCLError as error:  # e.g. a --params-file that is missing
+        print(f'[FATAL] [symlabel]: cannot start: {str(error).split(", at ")[0]}',
+              file=sys.stderr)
+        return 1
     try:
         node = SymlabelNode()
     except (StartupError, ModelFileError, ParameterException) as error:
         rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {error}')
+        rclpy.try_shutdown()
+        return 1
+    except KeyboardInterrupt:  # Ctrl-C while the model loads
+        rclpy.logging.get_logger('symlabel').fatal('cannot start: interrupted')
         rclpy.try_shutdown()
         return 1
     executor = SingleThreadedExecutor()

@@ -1,0 +1,95 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The live node and ``symlabel_bag analyze`` publish the same forecasts for the same input.
+
+A bag of two walking persons (k4a markers at 30 Hz) is analysed, and its very messages
+(the CDR bytes) are published to the real node, at half speed so that it never has to
+skip a due forecast. Every forecast the node publishes must be in forecast.bag under the
+same stamp, with the same points, labels and trajectory.
+"""
+
+from domains import domain
+import numpy as np
+import pytest
+from ros_helpers import NodeProcess, Probe, ros_context
+from test_bag import read_back
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from symlabel_ros import data
+from symlabel_ros.pipeline import stamp_seconds
+from symlabel_ros.ros import bag, messages, outputs, replay
+
+RATE = 30.0
+STRIDE = 5
+OUTPUTS = ('points', 'trajectory', 'labels')
+
+
+def skeleton_bytes(path):
+    reader = replay.open_bag(path)
+    try:
+        connection = replay.skeleton_connection(reader)
+        return [raw for _, raw in replay.read_messages(reader, connection, raw=True)]
+    finally:
+        reader.close()
+
+
+def by_stamp(pairs):
+    return {round(stamp_seconds(msg.header.stamp), 6): msg for msg in pairs}
+
+
+@pytest.fixture(scope='module')
+def both(tmp_path_factory):
+    folder = tmp_path_factory.mktemp('node_vs_bag')
+    recording = folder / 'walking.bag'
+    bag.make(data.DEMO_CLIP, recording, 'k4a_markers', persons=2, rate=RATE)
+    bag.analyze(recording, folder / 'analysis', stride=STRIDE)
+    classes = {bag.OUTPUT_NAMES[name]: kind for name, (kind, _) in outputs.TOPICS.items()}
+    analysed = {}
+    written, _ = read_back(folder / 'analysis' / bag.FORECAST_BAG, classes)
+    for name in OUTPUTS:
+        analysed[name] = [msg for _, msg in written[bag.OUTPUT_NAMES[name]]]
+    node = NodeProcess(domain(2), {'predict_every': STRIDE})
+    try:
+        with ros_context(domain(2)) as context:
+            probe = Probe(context, MarkerArray, OUTPUTS)
+            probe.wait_for_node(node)
+            probe.publish_paced([[raw] for raw in skeleton_bytes(recording)], RATE / 2)
+            probe.spin_for(0.5)
+            live = {name: [msg for _, msg in probe.received[name]] for name in OUTPUTS}
+            probe.close()
+    finally:
+        node.stop()
+    return analysed, live
+
+
+def test_every_live_forecast_is_in_the_analysis(both):
+    analysed, live = both
+    clouds = [c for c in live['points'] if c.width]
+    assert len(clouds) >= 10
+    bag_clouds = by_stamp(analysed['points'])
+    missing = [stamp_seconds(c.header.stamp) for c in clouds
+               if round(stamp_seconds(c.header.stamp), 6) not in bag_clouds]
+    assert not missing, f'{len(missing)} of {len(clouds)} live forecasts not in the bag'
+
+
+def test_points_labels_and_trajectories_are_the_same(both):
+    analysed, live = both
+    bag_clouds, bag_lines = by_stamp(analysed['points']), dict(
+        zip(by_stamp(analysed['points']), [m.data for m in analysed['labels']]))
+    for cloud in (c for c in live['points'] if c.width):
+        stamp = round(stamp_seconds(cloud.header.stamp), 6)
+        ours, theirs = messages.cloud_array(cloud), messages.cloud_array(bag_clouds[stamp])
+        for field in ('person', 'joint', 'label'):
+            np.testing.assert_array_equal(ours[field], theirs[field])
+        for field in ('x', 'y', 'z', 't'):
+            np.testing.assert_allclose(ours[field], theirs[field], atol=1e-5)
+    stamps = [round(stamp_seconds(c.header.stamp), 6) for c in live['points'] if c.width]
+    assert [m.data for m in live['labels']] == [bag_lines[s] for s in stamps]
+    bag_trajectories = by_stamp(analysed['trajectory'])
+    for trajectory in live['trajectory']:
+        theirs = bag_trajectories[round(stamp_seconds(trajectory.header.stamp), 6)]
+        assert isinstance(trajectory, MultiDOFJointTrajectory)
+        assert trajectory.joint_names == theirs.joint_names
+        assert len(trajectory.points) == len(theirs.points)
