@@ -94,11 +94,14 @@ def test_markers_of_one_layout_are_read_at_once_as_one_by_one(kind, monkeypatch)
     assert (results[0] is None) == (kind == 'layouts differ')
     monkeypatch.setattr(marker_cdr, '_read_uniform', lambda *args: None)
     one_by_one = marker_cdr.read_marker_array(data)
-    assert at_once == one_by_one and len(at_once) == 64
-    assert at_once[5].frame_id == msg.markers[5].header.frame_id
-    assert at_once[7].action == Marker.DELETE and at_once[8].action == Marker.ADD
-    assert [m.marker_id for m in at_once] == [m.id for m in msg.markers]
-    assert at_once[9][-3:] == tuple(messages._position(msg.markers[9].pose))
+    for field, a, b in zip(at_once._fields, at_once, one_by_one):
+        np.testing.assert_array_equal(a, b, err_msg=field)
+    assert len(at_once.ids) == 64
+    assert at_once.frame_ids[5] == msg.markers[5].header.frame_id
+    assert at_once.actions[7] == Marker.DELETE and at_once.actions[8] == Marker.ADD
+    assert at_once.ids.tolist() == [m.id for m in msg.markers]
+    assert tuple(at_once.positions[9]) == messages._position(msg.markers[9].pose)
+    assert at_once.sec[3] == 1234 and at_once.nanosec[3] == HEADER.stamp.nanosec
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'not CDR', 'empty'])

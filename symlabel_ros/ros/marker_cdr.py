@@ -12,6 +12,7 @@ each marker's stamp, frame_id, id, action and position.
 A tracker's markers usually all have the layout of the first one (the same string and
 sequence lengths). Then every field sits at the same offset in each marker, and all
 markers are read at once with numpy (``_read_uniform``); otherwise marker by marker.
+Either way the fields come out as arrays (``Markers``), as the adapter uses them.
 """
 
 import struct
@@ -22,17 +23,25 @@ import numpy as np
 _ENCAPSULATION = {b'\x00\x00': '>', b'\x00\x01': '<'}  # CDR big / little endian
 
 
-class MarkerJoint(NamedTuple):
-    """The fields of one Marker that the k4a adapter reads."""
+class Markers(NamedTuple):
+    """The fields the k4a adapter reads, one row per Marker."""
 
-    sec: int
-    nanosec: int
-    frame_id: str
-    marker_id: int
-    action: int
-    x: float
-    y: float
-    z: float
+    sec: np.ndarray        # [N] int
+    nanosec: np.ndarray    # [N] int
+    frame_ids: List[str]
+    ids: np.ndarray        # [N] int
+    actions: np.ndarray    # [N] int
+    positions: np.ndarray  # [N, 3] float (pose.position)
+
+    @classmethod
+    def of_rows(cls, rows: List[tuple]) -> 'Markers':
+        """Stack (sec, nanosec, frame_id, id, action, (x, y, z)) rows."""
+        if not rows:
+            return cls(np.zeros(0, int), np.zeros(0, int), [], np.zeros(0, int),
+                       np.zeros(0, int), np.zeros((0, 3)))
+        sec, nanosec, frame_ids, ids, actions, positions = zip(*rows)
+        return cls(np.array(sec), np.array(nanosec), list(frame_ids), np.array(ids),
+                   np.array(actions), np.array(positions, dtype=float))
 
 
 class MalformedMessage(ValueError):
@@ -94,25 +103,25 @@ class _Reader:
         self.skip_string()
 
 
-def read_marker_array(data: bytes) -> List[MarkerJoint]:
+def read_marker_array(data: bytes) -> Markers:
     """Each marker's stamp, frame_id, id, action and position; MalformedMessage if bad."""
     reader = _Reader(data)
     try:
         count = reader.count()
         if count == 0:
-            return []
+            return Markers.of_rows([])
         start, reader.fields = reader.at, {}
         first = _read_marker(reader)
         uniform = _read_uniform(reader, start, count) if count > 1 else None
         if uniform is not None:
             return uniform
         reader.fields = None
-        return [first] + [_read_marker(reader) for _ in range(count - 1)]
+        return Markers.of_rows([first] + [_read_marker(reader) for _ in range(count - 1)])
     except struct.error as error:
         raise MalformedMessage(f'message ends early: {error}') from None
 
 
-def _read_uniform(r: _Reader, start: int, count: int) -> Optional[List[MarkerJoint]]:
+def _read_uniform(r: _Reader, start: int, count: int) -> Optional[Markers]:
     """
     Read all markers at once if each has the first one's layout, else return None.
 
@@ -148,12 +157,10 @@ def _read_uniform(r: _Reader, start: int, count: int) -> Optional[List[MarkerJoi
     frames = ([bytes(names[0]).decode('utf-8', 'replace')] * count
               if (names == names[0]).all()
               else [bytes(n).decode('utf-8', 'replace') for n in names])
-    return [MarkerJoint(*fields) for fields in zip(
-        sec.tolist(), nanosec.tolist(), frames, ids.tolist(), actions.tolist(),
-        *points.T.tolist())]
+    return Markers(sec, nanosec, frames, ids, actions, points)
 
 
-def _read_marker(r: _Reader) -> MarkerJoint:
+def _read_marker(r: _Reader) -> tuple:
     sec, nanosec = r.unpack(r.stamp, name='stamp')
     frame_id = r.string().decode('utf-8', 'replace')
     r.skip_string()  # ns
@@ -173,4 +180,4 @@ def _read_marker(r: _Reader) -> MarkerJoint:
     r.skip_string()  # mesh_file.filename
     r.skip_sequence(1, 1)  # mesh_file.data
     r.skip(1)  # mesh_use_embedded_materials
-    return MarkerJoint(sec, nanosec, frame_id, marker_id, action, x, y, z)
+    return sec, nanosec, frame_id, marker_id, action, (x, y, z)

@@ -103,9 +103,9 @@ def from_k4a_markers(msg) -> Observation:
     Markers with a negative id or a joint index beyond the 32 k4abt joints are counted
     as bad and skipped; joints a body lacks are NaN.
     """
-    markers = msg.markers
-    return _k4a_observation([(m.id, m.action, _position(m.pose)) for m in markers],
-                            lambda i: markers[i].header)
+    return _k4a_observation(marker_cdr.Markers.of_rows([
+        (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.id, m.action,
+         _position(m.pose)) for m in msg.markers]))
 
 
 def from_k4a_cdr(data: bytes) -> Observation:
@@ -114,11 +114,7 @@ def from_k4a_cdr(data: bytes) -> Observation:
 
     Raises marker_cdr.MalformedMessage for bytes that are no MarkerArray.
     """
-    markers = marker_cdr.read_marker_array(data)
-    return _k4a_observation(
-        [(m.marker_id, m.action, (m.x, m.y, m.z)) for m in markers],
-        lambda i: Header(frame_id=markers[i].frame_id,
-                         stamp=Time(sec=markers[i].sec, nanosec=markers[i].nanosec)))
+    return _k4a_observation(marker_cdr.read_marker_array(data))
 
 
 def k4a_cdr_observation(data: bytes) -> Observation:
@@ -129,23 +125,26 @@ def k4a_cdr_observation(data: bytes) -> Observation:
         return Observation(rejected={MALFORMED_MESSAGE: 1})
 
 
-def _k4a_observation(markers, header_of) -> Observation:
-    """Bodies from (id, action, position) triples; the header is the first kept marker's."""
-    joints: Dict[int, np.ndarray] = {}
-    first, bad = None, 0
-    for i, (marker_id, action, position) in enumerate(markers):
-        if action != _MARKER_ADD:
-            continue
-        body, joint = divmod(marker_id, K4A_ID_STRIDE)
-        if marker_id < 0 or joint >= K4A.num_joints:
-            bad += 1
-            continue
-        first = i if first is None else first
-        body_joints = joints.setdefault(body, np.full((K4A.num_joints, 3), np.nan))
-        body_joints[joint] = position
-    bodies = {body: K4A.to_canonical(x) for body, x in joints.items()}
-    header = None if first is None else header_of(first)
-    return Observation(header, bodies, {BAD_MARKER_ID: bad} if bad else {})
+def _k4a_observation(markers: marker_cdr.Markers) -> Observation:
+    """Bodies from the markers' arrays; the header is the first kept marker's."""
+    added = markers.actions == _MARKER_ADD
+    body, joint = np.divmod(markers.ids, K4A_ID_STRIDE)
+    bad = added & ((markers.ids < 0) | (joint >= K4A.num_joints))
+    kept = np.flatnonzero(added & ~bad)
+    bodies: Dict[int, np.ndarray] = {}
+    for person in np.unique(body[kept]).tolist():
+        rows = kept[body[kept] == person]
+        joints = np.full((K4A.num_joints, 3), np.nan)
+        joints[joint[rows]] = markers.positions[rows]
+        bodies[person] = K4A.to_canonical(joints)
+    header = None
+    if len(kept):
+        first = kept[0]
+        header = Header(frame_id=markers.frame_ids[first],
+                        stamp=Time(sec=int(markers.sec[first]),
+                                   nanosec=int(markers.nanosec[first])))
+    count = int(bad.sum())
+    return Observation(header, bodies, {BAD_MARKER_ID: count} if count else {})
 
 
 class PoseArrayLayout:
