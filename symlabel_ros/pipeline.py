@@ -22,9 +22,31 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.tracking import Due, PersonTracks, Reason, RESETS
 
 NANOSEC_PER_SEC = 1_000_000_000
+# Horizons offered (s): forecasts past the trained 1 s settle (body.settle), up to 4 s.
+HORIZON_RANGE_S = (0.1, 4.0)
+
+
+def horizon_frames(seconds: float) -> int:
+    """Return the 50 Hz frames of a horizon in seconds."""
+    return int(round(seconds * RATE_HZ))
+
+
+def horizon_refusal(horizon: float, predict_every: int) -> str:
+    """Why a horizon (s) and a forecast every predict_every frames cannot be served, or ''."""
+    low, high = HORIZON_RANGE_S
+    if not low <= horizon <= high:
+        return f'horizon must be {low} to {high} s, got {horizon}'
+    if predict_every < 1:
+        return f'predict_every must be at least 1, got {predict_every}'
+    if predict_every * DT > horizon + 1e-9:
+        return (f'predict_every {predict_every} ({predict_every * DT:.2f} s) is longer '
+                f'than horizon {horizon:.2f} s: each forecast would run out before the '
+                'next one')
+    return ''
 
 
 class Refusal(str, enum.Enum):

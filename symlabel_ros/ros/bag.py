@@ -32,10 +32,11 @@ from symlabel_ros import data, report
 from symlabel_ros.collision import GeometryError
 from symlabel_ros.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
-from symlabel_ros.pipeline import ForecastPipeline, Settings as PipelineSettings
+from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal, \
+    Settings as PipelineSettings
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.progress import Progress
-from symlabel_ros.resample import DT, RATE_HZ
+from symlabel_ros.resample import DT
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
                                      persons_refusal, read_messages,
@@ -188,13 +189,13 @@ class Settings:
 
     predictor: Predictor
     pipeline: ForecastPipeline
-    horizon_frames: int
+    horizon: float   # s
     topics: frozenset = frozenset(OUTPUTS)  # written to forecast.bag
     guard: Optional[StreamGuard] = None     # --robot: the guard's view of the recording
 
     @property
-    def horizon(self) -> float:
-        return self.horizon_frames * DT
+    def horizon_frames(self) -> int:
+        return horizon_frames(self.horizon)
 
 
 def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> Dict:
@@ -308,7 +309,7 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
-        settings = Settings(predictor, pipeline, int(round(horizon * RATE_HZ)),
+        settings = Settings(predictor, pipeline, horizon,
                             frozenset(OUTPUT_NAMES[name] for name in outputs), guard)
         collector = forecast_all(tracked, settings, writer)
     wall = time.monotonic() - start
@@ -382,9 +383,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
         if unknown or not args.outputs:
             parser.error(f'--outputs: names of {",".join(OUTPUT_NAMES)}, not '
                          f'{",".join(sorted(unknown)) or "none"}')
-    if args.command == 'analyze' and not (0.1 <= args.horizon <= 4.0
-                                          and 1 <= args.stride <= args.horizon * RATE_HZ):
-        parser.error('need 0.1 <= --horizon <= 4.0 and 1 <= --stride <= horizon * 50')
+    if args.command == 'analyze' and horizon_refusal(args.horizon, args.stride):
+        parser.error('--horizon, --stride: ' + horizon_refusal(args.horizon, args.stride))
     return args
 
 

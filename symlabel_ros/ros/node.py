@@ -34,10 +34,9 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from symlabel_ros.pipeline import count_keys, ForecastPipeline, Refusal, Settings, \
-    stamp_seconds
+from symlabel_ros.pipeline import count_keys, ForecastPipeline, horizon_frames, \
+    HORIZON_RANGE_S, horizon_refusal, Refusal, Settings, stamp_seconds
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
-from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
@@ -115,7 +114,7 @@ START_UP_PARAMETERS = (
 )
 # Changeable at run time (ros2 param set); warmup too, whose default is the model's.
 RUN_TIME_PARAMETERS = (
-    ('horizon', 1.0, 's forecast ahead', (0.1, 4.0)),
+    ('horizon', 1.0, 's forecast ahead', HORIZON_RANGE_S),
     ('predict_every', 1, 'forecast every n-th new 50 Hz frame', (1, 50)),
     ('publish_markers', True, 'publish RViz markers on ~/markers', None),
 )
@@ -145,7 +144,7 @@ class SymlabelNode(Node):
             self._param('max_range')), self._predictor.label_names)
         self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
         self._publish_markers = self._param('publish_markers')
-        refusal = self._refusal(self._horizon, self._pipeline.predict_every)
+        refusal = horizon_refusal(self._horizon, self._pipeline.predict_every)
         if refusal:
             raise StartupError(refusal)
         self._reported = Counter(dict.fromkeys(COUNTERS, 0))
@@ -234,20 +233,11 @@ class SymlabelNode(Node):
 
     # --- parameters -----------------------------------------------------------------------
 
-    @staticmethod
-    def _refusal(horizon: float, predict_every: int) -> str:
-        """Why a horizon / predict_every pair is unusable, or ''."""
-        if predict_every * DT > horizon + 1e-9:
-            return (f'predict_every {predict_every} ({predict_every * DT:.2f} s) is longer '
-                    f'than horizon {horizon:.2f} s: each forecast would run out before the '
-                    'next one')
-        return ''
-
     def _check_parameters(self, parameters) -> SetParametersResult:
         """Accept or refuse a change as a whole (ranges are the descriptors' job)."""
         changes = {p.name: p.value for p in parameters}
-        refusal = self._refusal(changes.get('horizon', self._horizon),
-                                changes.get('predict_every', self._pipeline.predict_every))
+        refusal = horizon_refusal(changes.get('horizon', self._horizon),
+                                  changes.get('predict_every', self._pipeline.predict_every))
         return SetParametersResult(successful=not refusal, reason=refusal)
 
     def _apply_parameters(self, parameters):
@@ -330,8 +320,7 @@ class SymlabelNode(Node):
         start = time.monotonic()
         self._in_flight = start
         try:
-            forecast = self._predictor.forecast(due.history, int(round(horizon * RATE_HZ)),
-                                                warmup)
+            forecast = self._predictor.forecast(due.history, horizon_frames(horizon), warmup)
         finally:
             self._in_flight = None
         with self._lock:
