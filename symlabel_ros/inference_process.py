@@ -74,8 +74,10 @@ class InferenceProcess:
 
     def _start(self) -> subprocess.Popen:
         env = dict(os.environ, OPENBLAS_NUM_THREADS=str(self._threads))  # numpy's BLAS
+        # A session of its own: a terminal's Ctrl-C reaches the parent only, which stops
+        # the child; a parent that dies closes the pipe, and the child ends on its own.
         child = subprocess.Popen([sys.executable, '-m', __name__], stdin=subprocess.PIPE,
-                                 stdout=subprocess.PIPE, env=env)
+                                 stdout=subprocess.PIPE, env=env, start_new_session=True)
         self._child = child  # before writing to it: a failed write stops it
         self.starts += 1
         pickle.dump(self._net, child.stdin, protocol=5)
@@ -98,11 +100,14 @@ class InferenceProcess:
 
 def serve(requests, replies):
     """Child side: read the NumpyNet, then answer forecast requests until 'stop'."""
-    net = pickle.load(requests)
+    try:
+        net = pickle.load(requests)
+    except (EOFError, pickle.UnpicklingError):  # the parent went away while sending it
+        return
     while True:
         try:
             request = pickle.load(requests)
-        except EOFError:  # the parent went away
+        except (EOFError, pickle.UnpicklingError):  # the parent went away
             return
         if request[0] == 'stop':
             return
@@ -110,10 +115,13 @@ def serve(requests, replies):
             reply = ('ok', net.forecast(*request[1:]))
         except Exception as error:  # report it to the parent, keep serving
             reply = ('error', repr(error))
-        pickle.dump(reply, replies, protocol=5)
-        replies.flush()
+        try:
+            pickle.dump(reply, replies, protocol=5)
+            replies.flush()
+        except OSError:  # the parent went away while it waited
+            return
 
 
 if __name__ == '__main__':
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops it (Ctrl-C reaches both)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops it
     serve(sys.stdin.buffer, sys.stdout.buffer)

@@ -11,7 +11,9 @@ read the record.
 
 from pathlib import Path
 import re
+import signal
 import subprocess
+import sys
 import time
 from types import SimpleNamespace
 
@@ -345,3 +347,29 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         assert process.returncode == 1, output
         assert reason in output
         assert 'Traceback' not in output, output
+
+
+def test_a_missing_params_file_is_a_clear_refusal(tmp_path):
+    command = node_command({}, params_file=tmp_path / 'missing.yaml')
+    result = subprocess.run(command, env=ros_env(domain(2)), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, timeout=START_TIMEOUT)
+    assert result.returncode == 1, result.stdout
+    assert 'cannot start' in result.stdout and 'params file' in result.stdout
+    assert 'Traceback' not in result.stdout, result.stdout
+
+
+@pytest.mark.parametrize('delay', [0.3, 1.0, 2.0, 4.0])
+def test_ctrl_c_at_any_moment_of_start_up_ends_without_a_traceback(delay):
+    # The console script's entry point (setup.py): symlabel_ros.ros.node_main.
+    command = [sys.executable, '-m', 'symlabel_ros.ros.node_main'] + node_command({})[3:]
+    process = subprocess.Popen(command, env=ros_env(domain(2)), stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    time.sleep(delay)  # into the imports, the model load or the running node
+    process.send_signal(signal.SIGINT)
+    output, _ = process.communicate(timeout=START_TIMEOUT)
+    print(f'SIGINT after {delay} s: exit {process.returncode}: {output.strip()[-80:]}')
+    assert 'Traceback' not in output, output
+    if process.returncode == 1:
+        assert 'cannot start: interrupted' in output
+    else:
+        assert process.returncode == 0 and 'forecasting' in output

@@ -502,12 +502,13 @@ def main(args=None) -> int:
         return 1
     try:
         node = SymlabelNode()
-    except (StartupError, ModelFileError, ParameterException) as error:
-        rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {error}')
-        rclpy.try_shutdown()
-        return 1
-    except KeyboardInterrupt:  # Ctrl-C while the model loads
-        rclpy.logging.get_logger('symlabel').fatal('cannot start: interrupted')
+    except (StartupError, ModelFileError, ParameterException, KeyboardInterrupt,
+            rclpy_implementation.RCLError, ExternalShutdownException) as error:
+        # Ctrl-C while the model loads: rclpy's handler shuts the context down, and the
+        # node's next rclpy call fails (or KeyboardInterrupt arrives directly).
+        reason = error if rclpy.ok() and not isinstance(error, KeyboardInterrupt) \
+            else 'interrupted'
+        rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {reason}')
         rclpy.try_shutdown()
         return 1
     executor = SingleThreadedExecutor()

@@ -1,0 +1,32 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Entry point of ``symlabel_node``: Ctrl-C at any moment of start-up ends it quietly.
+
+The node's imports (torch, rclpy) take seconds, long before rclpy's own signal handling
+is in place; Python's default handler would print a traceback from whichever import was
+running. This module imports nothing heavy until its handler is set.
+"""
+
+import signal
+import sys
+
+EXIT_CANNOT_START = 1
+
+
+def _interrupted(signum, frame):
+    print('[FATAL] [symlabel]: cannot start: interrupted', file=sys.stderr, flush=True)
+    sys.exit(EXIT_CANNOT_START)
+
+
+def main(args=None) -> int:
+    """Run the node (``symlabel_ros.ros.node.main``) with Ctrl-C handled during imports."""
+    signal.signal(signal.SIGINT, _interrupted)
+    from symlabel_ros.ros import node  # noqa: I100 (after the handler, on purpose)
+    # From here node.main handles Ctrl-C (KeyboardInterrupt; rclpy chains to this one).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    return node.main(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
