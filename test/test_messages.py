@@ -11,14 +11,14 @@ from rosbags.typesys import get_typestore, Stores
 from sensor_msgs.msg import PointField
 from std_msgs.msg import ColorRGBA
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
-from visualization_msgs.msg import Marker, UVCoordinate
+from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr, markers, messages
 from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.ros.trajectory_cdr import trajectory_cdr
-from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
+from symlabel_ros.skeleton import BONES, JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
 
 HEADER = messages.make_header('depth_camera_link', 1234.5678)
 ROSBAGS = get_typestore(Stores.ROS2_JAZZY)
@@ -281,8 +281,8 @@ def test_forecast_horizons_end_at_the_horizon():
 
 def test_person_markers_have_stable_namespaces_and_ids():
     _, poses, _, _ = forecast(frames=50)
-    msg = markers.forecast_markers(HEADER, [4, 9], poses[:, -1], poses, 1.0,
-                                   ['4: walking', '9: standing'])
+    msg = deserialize_message(markers.forecast_markers(
+        HEADER, [4, 9], poses[:, -1], poses, 1.0, ['4: walking', '9: standing']), MarkerArray)
     added = {(m.ns, m.id) for m in msg.markers if m.action == Marker.ADD}
     deleted = {(m.ns, m.id) for m in msg.markers if m.action == Marker.DELETE}
     for pid in (4, 9):
@@ -296,11 +296,27 @@ def test_person_markers_have_stable_namespaces_and_ids():
     label = next(m for m in msg.markers if m.ns == 'label' and m.id == 90)
     assert label.type == Marker.TEXT_VIEW_FACING and label.text == '9: standing'
     assert label.pose.position.z > poses[1, -1, JOINT_INDEX['head'], 2]
+    ends = [[p.x, p.y, p.z] for p in observed.points[6:8]]  # the fourth bone
+    np.testing.assert_array_equal(ends, poses[0, -1][list(BONES[3])])
+    assert label.pose.orientation.w == 1.0 and observed.scale.x == markers.LINE_WIDTH
+
+
+@pytest.mark.parametrize('persons, horizon', [(0, 1.0), (1, 0.1), (3, 4.0)])
+def test_marker_bytes_read_back_and_rewrite_as_rclpy_writes_them(persons, horizon):
+    """The bytes are what rclpy would serialise for the same markers (lengths, order)."""
+    poses = np.random.default_rng(persons).normal(size=(persons, 200, 17, 3))
+    data = markers.forecast_markers(HEADER, list(range(persons)), poses[:, 0], poses,
+                                    horizon, [f'{p}: a label' for p in range(persons)])
+    msg = deserialize_message(data, MarkerArray)
+    assert len(serialize_message(msg)) == len(data)
+    assert deserialize_message(serialize_message(msg), MarkerArray) == msg
+    assert all(m.header == HEADER for m in msg.markers)
 
 
 def test_skeleton_colours_by_side_and_by_horizon():
     _, poses, _, _ = forecast(persons=1, frames=50)
-    msg = markers.forecast_markers(HEADER, [4], poses[:, -1], poses, 1.0, ['4: walking'])
+    msg = deserialize_message(markers.forecast_markers(
+        HEADER, [4], poses[:, -1], poses, 1.0, ['4: walking']), MarkerArray)
     observed = next(m for m in msg.markers if m.ns == 'observed')
     colours = {(round(c.r, 2), round(c.b, 2)) for c in observed.colors}
     assert (0.1, 1.0) in colours and (1.0, 0.1) in colours  # blue left, red right

@@ -55,7 +55,11 @@ def both(tmp_path_factory):
         with ros_context(domain(2)) as context:
             probe = Probe(context, MarkerArray, OUTPUTS)
             probe.wait_for_node(node)
-            probe.publish_paced([[raw] for raw in skeleton_bytes(recording)], RATE / 2)
+            sent = skeleton_bytes(recording)
+            # The first message sets the 50 Hz grid: resent until it surely arrived (the
+            # copies are dropped as duplicated stamps), so both grids are the same.
+            probe.publish_paced([[sent[0]]] * 5, 5.0)
+            probe.publish_paced([[raw] for raw in sent[1:]], RATE / 2)
             probe.spin_for(0.5)
             live = {name: [msg for _, msg in probe.received[name]] for name in OUTPUTS}
             probe.close()

@@ -1,7 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Read the joints of a serialised visualization_msgs/MarkerArray without building it.
+Read and write serialised visualization_msgs/MarkerArrays without building them.
 
 rclpy turns every Marker of a body tracker's MarkerArray into about a dozen Python
 objects (header, pose, texture, mesh file...): 4 persons of 32 joints at 50 Hz took
@@ -13,12 +13,18 @@ A tracker's markers usually all have the layout of the first one (the same strin
 sequence lengths). Then every field sits at the same offset in each marker, and all
 markers are read at once with numpy (``_read_uniform``); otherwise marker by marker.
 Either way the fields come out as arrays (``Markers``), as the adapter uses them.
+
+The node's own markers (``markers.forecast_markers``: line lists of every skeleton
+drawn) are written the same way round, from arrays (``write_marker_array``): as rclpy
+messages they cost about 4.5 ms of every 8-person forecast.
 """
 
 import struct
-from typing import List, NamedTuple, Optional
+from typing import List, NamedTuple, Optional, Sequence
 
 import numpy as np
+
+from symlabel_ros.ros.cdr_writer import CdrWriter
 
 _ENCAPSULATION = {b'\x00\x00': '>', b'\x00\x01': '<'}  # CDR big / little endian
 
@@ -181,3 +187,57 @@ def _read_marker(r: _Reader) -> tuple:
     r.skip_sequence(1, 1)  # mesh_file.data
     r.skip(1)  # mesh_use_embedded_materials
     return sec, nanosec, frame_id, marker_id, action, (x, y, z)
+
+
+class MarkerSpec(NamedTuple):
+    """The fields of a Marker the node sets; the others keep their defaults."""
+
+    ns: str
+    marker_id: int
+    kind: int                                       # Marker.type
+    action: int
+    position: Sequence[float] = (0.0, 0.0, 0.0)
+    scale: Sequence[float] = (0.0, 0.0, 0.0)
+    color: Sequence[float] = (0.0, 0.0, 0.0, 0.0)   # r, g, b, a
+    points: Optional[np.ndarray] = None             # [N, 3]
+    colors: Optional[np.ndarray] = None             # [N, 4] r, g, b, a
+    text: str = ''
+
+
+_IDENTITY_POSE_ORIENTATION = (0.0, 0.0, 0.0, 1.0)
+_NONE = np.zeros((0, 3))
+
+
+def write_marker_array(header, markers: Sequence[MarkerSpec]) -> bytes:
+    """Serialise a MarkerArray whose markers all carry ``header``."""
+    out = CdrWriter()
+    out.count(len(markers))
+    for marker in markers:
+        _write_marker(out, header, marker)
+    return out.data()
+
+
+def _write_marker(out: CdrWriter, header, m: MarkerSpec) -> None:
+    """Write the fields in the order _read_marker skips them."""
+    out.header(header)
+    out.string(m.ns)
+    out.int32(m.marker_id)
+    out.int32(m.kind)
+    out.int32(m.action)
+    out.doubles(np.concatenate([m.position, _IDENTITY_POSE_ORIENTATION, m.scale]))
+    out.floats(m.color)
+    out.stamp(0, 0)            # lifetime: forever
+    out.boolean(False)         # frame_locked
+    out.sequence(_NONE if m.points is None else m.points, '<f8')
+    out.sequence(np.zeros((0, 4)) if m.colors is None else m.colors, '<f4')
+    out.string('')             # texture_resource
+    out.stamp(0, 0)            # texture (sensor_msgs/CompressedImage): header,
+    out.string('')
+    out.string('')             # format,
+    out.count(0)               # data
+    out.count(0)               # uv_coordinates
+    out.string(m.text)
+    out.string('')             # mesh_resource
+    out.string('')             # mesh_file.filename
+    out.count(0)               # mesh_file.data
+    out.boolean(False)         # mesh_use_embedded_materials

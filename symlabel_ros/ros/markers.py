@@ -10,12 +10,12 @@ place each cycle and can be deleted by id when the person vanishes.
 
 from typing import List, Sequence
 
-from geometry_msgs.msg import Point, Pose, Vector3
 import numpy as np
-from std_msgs.msg import ColorRGBA, Header
+from std_msgs.msg import Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from symlabel_ros.resample import DT
+from symlabel_ros.ros.marker_cdr import MarkerSpec, write_marker_array
 from symlabel_ros.skeleton import BONES, JOINT_INDEX, LEFT_JOINTS, RIGHT_JOINTS
 
 NS_OBSERVED, NS_FORECAST, NS_LABEL = 'observed', 'forecast', 'label'
@@ -27,19 +27,21 @@ LINE_WIDTH = 0.02
 TEXT_HEIGHT = 0.12
 TEXT_ABOVE_HEAD = 0.3
 
-_LEFT = ColorRGBA(r=0.1, g=0.3, b=1.0, a=1.0)
-_RIGHT = ColorRGBA(r=1.0, g=0.15, b=0.1, a=1.0)
-_CENTRE = ColorRGBA(r=0.7, g=0.3, b=0.8, a=1.0)
-_TEXT = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
+_LEFT = (0.1, 0.3, 1.0, 1.0)
+_RIGHT = (1.0, 0.15, 0.1, 1.0)
+_CENTRE = (0.7, 0.3, 0.8, 1.0)
+_TEXT = (1.0, 1.0, 1.0, 1.0)
 
 
-def _side_colour(child: int) -> ColorRGBA:
+def _side_colour(child: int):
     if child in LEFT_JOINTS:
         return _LEFT
     return _RIGHT if child in RIGHT_JOINTS else _CENTRE
 
 
-_BONE_COLOURS = [_side_colour(child) for _, child in BONES]
+# Each bone's colour at both of its ends ([32, 4]: a LINE_LIST colours every point).
+_BONE_COLOURS = np.repeat([_side_colour(child) for _, child in BONES], 2, axis=0)
+_BONE_ENDS = np.array(BONES).ravel()
 
 
 def marker_id(person_id: int, slot: int = 0) -> int:
@@ -51,37 +53,33 @@ def forecast_horizons(horizon: float) -> List[float]:
     return [h for h in HORIZONS if h < horizon - DT / 2] + [horizon]
 
 
-def _lines(header: Header, ns: str, mid: int, joints: np.ndarray, colours) -> Marker:
-    ends = [Point(x=x, y=y, z=z)
-            for bone in BONES for x, y, z in joints[list(bone)].tolist()]
-    return Marker(header=header, ns=ns, id=mid, type=Marker.LINE_LIST, action=Marker.ADD,
-                  pose=Pose(), scale=Vector3(x=LINE_WIDTH), points=ends,
-                  colors=[c for c in colours for _ in range(2)])
+def _lines(ns: str, mid: int, joints: np.ndarray, colours: np.ndarray) -> MarkerSpec:
+    return MarkerSpec(ns, mid, Marker.LINE_LIST, Marker.ADD, scale=(LINE_WIDTH, 0.0, 0.0),
+                      points=joints[_BONE_ENDS], colors=colours)
 
 
-def _forecast_colour(k: int, count: int) -> ColorRGBA:
-    """Yellow for the nearest forecast skeleton to green for the farthest."""
+def _forecast_colour(k: int, count: int) -> np.ndarray:
+    """Yellow for the nearest forecast skeleton to green for the farthest ([32, 4])."""
     share = k / max(count - 1, 1)
-    return ColorRGBA(r=1.0 - share, g=1.0, b=0.0, a=0.8)
+    return np.tile([1.0 - share, 1.0, 0.0, 0.8], (len(_BONE_ENDS), 1))
 
 
-def person_markers(header: Header, person_id: int, observed: np.ndarray,
-                   forecast: np.ndarray, horizon: float, text: str) -> List[Marker]:
+def person_markers(person_id: int, observed: np.ndarray, forecast: np.ndarray,
+                   horizon: float, text: str) -> List[MarkerSpec]:
     """Observed [17, 3] and forecast [H, 17, 3] skeletons of one person and its label."""
-    markers = [_lines(header, NS_OBSERVED, marker_id(person_id), observed, _BONE_COLOURS)]
+    markers = [_lines(NS_OBSERVED, marker_id(person_id), observed, _BONE_COLOURS)]
     horizons = forecast_horizons(horizon)
     for k, ahead in enumerate(horizons):
         frame = min(int(round(ahead / DT)), len(forecast)) - 1
-        colour = _forecast_colour(k, len(horizons))
-        markers.append(_lines(header, NS_FORECAST, marker_id(person_id, k), forecast[frame],
-                              [colour] * len(BONES)))
-    markers.extend(_delete(header, NS_FORECAST, marker_id(person_id, k))
+        markers.append(_lines(NS_FORECAST, marker_id(person_id, k), forecast[frame],
+                              _forecast_colour(k, len(horizons))))
+    markers.extend(MarkerSpec(NS_FORECAST, marker_id(person_id, k), 0, Marker.DELETE)
                    for k in range(len(horizons), FORECAST_SLOTS))
     head = observed[JOINT_INDEX['head']]
-    markers.append(Marker(
-        header=header, ns=NS_LABEL, id=marker_id(person_id), type=Marker.TEXT_VIEW_FACING,
-        action=Marker.ADD, text=text, scale=Vector3(z=TEXT_HEIGHT), color=_TEXT,
-        pose=Pose(position=Point(x=head[0], y=head[1], z=head[2] + TEXT_ABOVE_HEAD))))
+    markers.append(MarkerSpec(
+        NS_LABEL, marker_id(person_id), Marker.TEXT_VIEW_FACING, Marker.ADD,
+        position=(head[0], head[1], head[2] + TEXT_ABOVE_HEAD),
+        scale=(0.0, 0.0, TEXT_HEIGHT), color=_TEXT, text=text))
     return markers
 
 
@@ -90,12 +88,15 @@ def _delete(header: Header, ns: str, mid: int) -> Marker:
 
 
 def forecast_markers(header: Header, person_ids: Sequence[int], observed: np.ndarray,
-                     forecasts: np.ndarray, horizon: float,
-                     texts: Sequence[str]) -> MarkerArray:
-    """Markers of persons with observed [P, 17, 3] and forecast [P, H, 17, 3] joints."""
-    return MarkerArray(markers=[
+                     forecasts: np.ndarray, horizon: float, texts: Sequence[str]) -> bytes:
+    """
+    Serialise the MarkerArray of persons with observed [P, 17, 3] and forecast [P, H, 17, 3].
+
+    Written from arrays (marker_cdr.write_marker_array): publishers and bags take bytes.
+    """
+    return write_marker_array(header, [
         marker for pid, obs, fut, text in zip(person_ids, observed, forecasts, texts)
-        for marker in person_markers(header, pid, obs, fut, horizon, text)])
+        for marker in person_markers(pid, obs, fut, horizon, text)])
 
 
 def deleted_markers(header: Header, person_ids: Sequence[int]) -> MarkerArray:

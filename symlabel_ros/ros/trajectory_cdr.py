@@ -9,48 +9,15 @@ objects: building it took 39 ms of each forecast, more than the inference. Publi
 endian, as ROS 2 serialises it) with numpy: one block of doubles per point.
 """
 
-import struct
 from typing import Sequence
 
 import numpy as np
 
+from symlabel_ros.ros.cdr_writer import CdrWriter
 from symlabel_ros.skeleton import JOINT_NAMES
 
-_ENCAPSULATION = b'\x00\x01\x00\x00'   # CDR little endian
-_U32 = struct.Struct('<I')
-_TIME = struct.Struct('<iI')
 # A Transform is translation (x, y, z) and rotation (x, y, z, w): the identity rotation.
 _IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-class _Writer:
-    """Bytes with CDR alignment, counted from the end of the encapsulation header."""
-
-    def __init__(self):
-        self.parts, self.size = [_ENCAPSULATION], 0
-
-    def align(self, size: int) -> None:
-        pad = -self.size % size
-        if pad:
-            self.write(b'\x00' * pad)
-
-    def write(self, data: bytes) -> None:
-        self.parts.append(data)
-        self.size += len(data)
-
-    def string(self, text: str) -> None:
-        data = text.encode() + b'\x00'
-        self.align(4)
-        self.write(_U32.pack(len(data)) + data)
-
-    def count(self, n: int) -> None:
-        self.align(4)
-        self.write(_U32.pack(n))
-
-    def time(self, seconds: float) -> None:
-        nanoseconds = int(round(seconds * 1e9))
-        self.align(4)
-        self.write(_TIME.pack(*divmod(nanoseconds, 1_000_000_000)))
 
 
 def trajectory_cdr(header, person_ids: Sequence[int], poses: np.ndarray,
@@ -61,9 +28,8 @@ def trajectory_cdr(header, person_ids: Sequence[int], poses: np.ndarray,
     ``poses`` [P, H, 17, 3]; ``header`` anything with frame_id and stamp.sec / nanosec.
     """
     persons, frames = poses.shape[:2]
-    out = _Writer()
-    out.write(_TIME.pack(header.stamp.sec, header.stamp.nanosec))
-    out.string(header.frame_id)
+    out = CdrWriter()
+    out.header(header)
     out.count(persons * len(JOINT_NAMES))
     for pid in person_ids:
         for joint in JOINT_NAMES:
@@ -73,11 +39,8 @@ def trajectory_cdr(header, person_ids: Sequence[int], poses: np.ndarray,
     transforms[..., 3:] = _IDENTITY
     out.count(frames)
     for block, t in zip(transforms, times):
-        out.count(len(block))
-        if len(block):
-            out.align(8)
-            out.write(block.tobytes())
+        out.sequence(block, '<f8')
         out.count(0)   # velocities
         out.count(0)   # accelerations
-        out.time(float(t))
-    return b''.join(out.parts)
+        out.duration(float(t))
+    return out.data()
