@@ -37,13 +37,12 @@ import numpy as np
 
 from symlabel_ros import collision_eval, dataset, metrics, robustness
 from symlabel_ros.collision import GuardLimits
+from symlabel_ros.metrics import horizon_index, HORIZONS_MS, LONG_HORIZONS_MS
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
 
 OBSERVED_FRAMES = 50
-HORIZONS_MS = (80, 160, 320, 400, 560, 1000)
-LONG_HORIZONS_MS = HORIZONS_MS + (2000, 3000, 4000)
 MODEL_METHOD = 'symlabel'
 ABLATION_METHOD = 'symlabel_no_labels'
 BASELINE_METHODS = ('zero_velocity', 'constant_velocity')
@@ -92,11 +91,6 @@ PROTOCOLS = {
     'robust': Protocol('robust', 50, HORIZONS_MS, ((0.0, 1.0),)),
     'collision': Protocol('collision', 50, (1000,), ()),
 }
-
-
-def horizon_index(horizon_ms: float) -> int:
-    """Return the index into the future frames of the frame ``horizon_ms`` ahead (80 ms -> 3)."""
-    return int(round(horizon_ms * RATE_HZ / 1000.0)) - 1
 
 
 def protocol_windows(sequences: Sequence[dataset.Sequence50],

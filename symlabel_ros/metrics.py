@@ -4,16 +4,25 @@
 Forecast metrics: MPJPE (world and pelvis-relative), NPSS and label frame accuracy.
 
 All functions take numpy arrays of canonical joints ``[..., F, 17, 3]`` in metres and
-return metres (multiply by 1000 for the millimetres of the reports).
+return metres (multiply by 1000 for the millimetres of the reports). The horizons every
+report names, and the frame at each, live here too.
 """
 
 import numpy as np
 
 from symlabel_ros import body
+from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import bone_lengths, JOINT_INDEX
 
 FRAMES = ('world', 'local')
+HORIZONS_MS = (80, 160, 320, 400, 560, 1000)
+LONG_HORIZONS_MS = HORIZONS_MS + (2000, 3000, 4000)
 _PELVIS = JOINT_INDEX['pelvis']
+
+
+def horizon_index(horizon_ms: float) -> int:
+    """Return the index into the future frames of the frame ``horizon_ms`` ahead (80 ms -> 3)."""
+    return int(round(horizon_ms * RATE_HZ / 1000.0)) - 1
 
 
 def pelvis_relative(joints: np.ndarray) -> np.ndarray:

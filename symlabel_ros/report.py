@@ -21,8 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 import numpy as np
 
-from symlabel_ros.evaluation import HORIZONS_MS
-from symlabel_ros.metrics import mpjpe
+from symlabel_ros.metrics import horizon_index, HORIZONS_MS, mpjpe
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import DT
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
@@ -110,17 +109,17 @@ def horizon_table(errors: np.ndarray) -> List[Dict]:
     """
     Average the MPJPE (mm) at the standard horizons that lie within the forecast.
 
-    As in symlabel_eval: the error AT a horizon's frame (horizon / 20 ms - 1).
+    As in symlabel_eval: the error AT a horizon's frame (metrics.horizon_index).
     """
     rows = []
     for ms in HORIZONS_MS:
-        frame = int(round(ms / 1000.0 / DT))
-        if frame > errors.shape[1]:
+        index = horizon_index(ms)
+        if index >= errors.shape[1]:
             continue
-        column = errors[:, frame - 1]
+        column = errors[:, index]
         known = np.isfinite(column)
         value = float(column[known].mean() * 1000.0) if known.any() else None
-        rows.append({'horizon_ms': ms, 'frame': frame, 'mpjpe_mm': value,
+        rows.append({'horizon_ms': ms, 'frame': index + 1, 'mpjpe_mm': value,
                      'windows': int(known.sum())})
     return rows
 

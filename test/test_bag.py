@@ -18,7 +18,7 @@ from rosbags.rosbag2 import Reader
 from std_msgs.msg import String
 
 from symlabel_ros import data, dataset, metrics, report
-from symlabel_ros.evaluation import HORIZONS_MS
+from symlabel_ros.metrics import HORIZONS_MS
 from symlabel_ros.predictor import Predictor
 from symlabel_ros.ros import bag, messages, replay
 from symlabel_ros.skeleton import JOINT_INDEX

@@ -67,12 +67,6 @@ def test_constant_velocity_uses_the_mean_of_the_last_steps():
         evaluation.ConstantVelocity(0)
 
 
-def test_horizon_index_is_the_frame_at_the_horizon():
-    assert [evaluation.horizon_index(h) for h in evaluation.HORIZONS_MS] == \
-        [3, 7, 15, 19, 27, 49]
-    assert evaluation.horizon_index(4000) == 199
-
-
 @pytest.fixture(scope='module')
 def test_sequences(cmu_root):
     return dataset.load_cmu(cmu_root, 'test')

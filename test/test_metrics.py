@@ -107,3 +107,9 @@ def test_label_transitions_without_any_change():
     assert out['windows_changing'] == 0.0
     assert out['recall'] is None and out['precision'] is None
     assert out['edit_distance'] == 0.0
+
+
+def test_horizon_index_is_the_frame_at_the_horizon():
+    assert [metrics.horizon_index(h) for h in metrics.HORIZONS_MS] == \
+        [3, 7, 15, 19, 27, 49]
+    assert metrics.horizon_index(4000) == 199
