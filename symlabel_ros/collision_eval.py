@@ -28,6 +28,7 @@ from symlabel_ros import dataset
 from symlabel_ros.collision import assess, GuardLimits, RobotGeometry
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
+from symlabel_ros.tables import markdown_table
 
 STEP = 2                       # frames between forecasts (25 Hz)
 SPHERE_RADIUS = 0.15
@@ -195,20 +196,18 @@ def markdown(report: Dict) -> str:
            f'slow {limits["slow_distance"]} m, look-ahead {limits["lookahead"]} s, reaction '
            f'{limits["reaction_time"]} s. Lead: how long the guard had warned when the '
            'person came within the slow distance; a false alarm: a warning step after '
-           'which the person stayed outside it for the look-ahead.', '',
-           '| clips | method | events | median lead (s) | warned >= 0.4 s ahead | '
-           'false alarms (share of warnings) | time in false warning | contacts | stopped '
-           'before contact |',
-           '|---|---|---:|---:|---:|---:|---:|---:|---:|']
+           'which the person stayed outside it for the look-ahead.', '']
     groups = list(next(iter(report['methods'].values())))
-    for group in groups:
-        for name, entry in report['methods'].items():
-            row = entry[group]
-            cells = [group, name, str(row['events']), _cell(row['median_lead_s']),
-                     _cell(row['warned_0_4_s_ahead']), _cell(row['false_alarm_share']),
-                     _cell(row['false_warning_time_share']), str(row['contacts']),
-                     str(row['stopped_before_contact'])]
-            out.append('| ' + ' | '.join(cells) + ' |')
+    rows = [[group, name, row['events'], _cell(row['median_lead_s']),
+             _cell(row['warned_0_4_s_ahead']), _cell(row['false_alarm_share']),
+             _cell(row['false_warning_time_share']), row['contacts'],
+             row['stopped_before_contact']]
+            for group in groups for name, entry in report['methods'].items()
+            for row in [entry[group]]]
+    out += markdown_table(['clips', 'method', 'events', 'median lead (s)',
+                           'warned >= 0.4 s ahead', 'false alarms (share of warnings)',
+                           'time in false warning', 'contacts', 'stopped before contact'],
+                          rows, 'llrrrrrrr')
     return '\n'.join(out) + '\n'
 
 

@@ -41,6 +41,7 @@ from symlabel_ros.metrics import horizon_index, HORIZONS_MS, LONG_HORIZONS_MS
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
+from symlabel_ros.tables import markdown_table
 
 OBSERVED_FRAMES = 50
 MODEL_METHOD = 'symlabel'
@@ -473,7 +474,7 @@ def robust_markdown(report: Dict) -> str:
            'scaled back. MPJPE in mm, mean over actions.', '',
            '## At 1 s: error and its ratio to the unchanged split', '']
     heads = ['change', 'kind'] + [f'{n} {f}' for n in names for f in metrics.FRAMES]
-    lines = ['| ' + ' | '.join(heads) + ' |', '|---|---|' + '---:|' * (len(heads) - 2)]
+    table = []
     for change, row in rows.items():
         cells = [change, row['kind']]
         for name in names:
@@ -481,8 +482,8 @@ def robust_markdown(report: Dict) -> str:
                 value = row['methods'][name][frame][-1]
                 ratio = report['ratios_1s'][name][frame].get(change)
                 cells.append(f'{value:.1f}' + ('' if ratio is None else f' ({ratio:.3f})'))
-        lines.append('| ' + ' | '.join(cells) + ' |')
-    out += lines + ['']
+        table.append(cells)
+    out += markdown_table(heads, table, 'll' + 'r' * (len(heads) - 2)) + ['']
     titles = {'world': 'World frame', 'local': 'Pelvis-relative (local)'}
     for frame in metrics.FRAMES:
         out += [f'## Every horizon, {titles[frame]}', '']
@@ -507,12 +508,10 @@ def robust_markdown(report: Dict) -> str:
 
 def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequence[str],
            columns: Sequence[str], digits: int = 1) -> List[str]:
-    lines = ['| ' + ' | '.join(list(heads) + list(columns)) + ' |',
-             '|' + '---|' * len(heads) + '---:|' * len(columns)]
-    for keys, values in rows:
-        cells = list(keys) + [f'{v:.{digits}f}' for v in values]
-        lines.append('| ' + ' | '.join(cells) + ' |')
-    return lines
+    return markdown_table(list(heads) + list(columns),
+                          [list(keys) + [f'{v:.{digits}f}' for v in values]
+                           for keys, values in rows],
+                          'l' * len(heads) + 'r' * len(columns))
 
 
 def _or_nan(value) -> float:

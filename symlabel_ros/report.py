@@ -25,6 +25,7 @@ from symlabel_ros.metrics import horizon_index, HORIZONS_MS, mpjpe
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import DT
 from symlabel_ros.skeleton import BONES, JOINT_INDEX
+from symlabel_ros.tables import markdown_table
 
 WORST_COUNT = 3
 WORST_SEPARATION_S = 1.0
@@ -215,27 +216,29 @@ def markdown(summary: Dict) -> str:
     lines += [f'- forecasts: {summary["forecasts"]} of persons {summary["persons"]}, '
               f'horizon {summary["horizon_s"]:.2f} s', '',
               "## MPJPE against the recording's own future", '',
-              f'Frame: {summary["error_frame"]}.', '',
-              '| horizon (ms) | MPJPE (mm) | forecasts |', '| ---: | ---: | ---: |']
-    lines += [f'| {r["horizon_ms"]} | {_fmt(r["mpjpe_mm"])} | {r["windows"]} |'
-              for r in summary['mpjpe_mm']]
+              f'Frame: {summary["error_frame"]}.', '']
+    lines += markdown_table(['horizon (ms)', 'MPJPE (mm)', 'forecasts'],
+                            [[r['horizon_ms'], _fmt(r['mpjpe_mm']), r['windows']]
+                             for r in summary['mpjpe_mm']], 'rrr')
     for title, key in (('person', 'mpjpe_mm_by_person'),
                        ('current label', 'mpjpe_mm_by_label')):
         lines += _grouped_markdown(title, summary[key], summary['mpjpe_mm'])
     labels = summary['labels']
-    lines += ['', '## Labels', '', f'{labels["changes"]} label changes.', '',
-              '| label | share | seconds |', '| --- | ---: | ---: |']
-    lines += [f'| {name} | {labels["share"][name]:.1%} | {labels["seconds"][name]:.2f} |'
-              for name in labels['names'] if labels['share'][name] > 0.0]
-    lines += ['', '### Timeline', '', '| person | label | from (s) | to (s) |',
-              '| ---: | --- | ---: | ---: |']
-    lines += [f'| {r["person"]} | {r["label"]} | {r["start"]:.2f} | {r["end"]:.2f} |'
-              for r in labels['timeline']]
-    lines += ['', '## Worst forecasts', '',
-              '| person | stamp (s) | label then | MPJPE over the horizon (mm) |',
-              '| ---: | ---: | --- | ---: |']
-    lines += [f'| {w["person"]} | {w["stamp"]:.2f} | {w["label"]} | {w["mpjpe_mm"]:.1f} |'
-              for w in summary['worst']]
+    lines += ['', '## Labels', '', f'{labels["changes"]} label changes.', '']
+    lines += markdown_table(['label', 'share', 'seconds'],
+                            [[name, f'{labels["share"][name]:.1%}',
+                              f'{labels["seconds"][name]:.2f}']
+                             for name in labels['names'] if labels['share'][name] > 0.0],
+                            'lrr')
+    lines += ['', '### Timeline', '']
+    lines += markdown_table(['person', 'label', 'from (s)', 'to (s)'],
+                            [[r['person'], r['label'], f'{r["start"]:.2f}', f'{r["end"]:.2f}']
+                             for r in labels['timeline']], 'rlrr')
+    lines += ['', '## Worst forecasts', '']
+    lines += markdown_table(['person', 'stamp (s)', 'label then',
+                             'MPJPE over the horizon (mm)'],
+                            [[w['person'], f'{w["stamp"]:.2f}', w['label'],
+                              f'{w["mpjpe_mm"]:.1f}'] for w in summary['worst']], 'rrlr')
     if 'collision' in summary:
         lines += _collision_markdown(summary['collision'])
     lines += [''] + [f'![{name}]({name})' for name in summary['plots']]
@@ -250,29 +253,25 @@ def _collision_markdown(collision: Dict) -> List[str]:
              f'{limits["stop_distance"]} m, slow {limits["slow_distance"]} m, look-ahead '
              f'{limits["lookahead"]} s. An event: the person came within the slow distance; '
              'its lead: how long the guard had warned then. A false alarm: a warning after '
-             'which the person stayed outside the slow distance for the look-ahead.', '',
-             '| person | events | median lead (s) | warned >= 0.4 s ahead | false alarms '
-             '(share of warnings) | contacts | stopped before contact |',
-             '| --- | ---: | ---: | ---: | ---: | ---: | ---: |']
+             'which the person stayed outside the slow distance for the look-ahead.', '']
     rows = dict(collision['persons'], all=collision['all'])
-    for name, row in rows.items():
-        lines.append(f'| {name} | {row["events"]} | {_fmt(row["median_lead_s"], ".2f")} | '
-                     f'{_fmt(row["warned_0_4_s_ahead"], ".2f")} | '
-                     f'{row["false_alarm_share"]:.2f} | {row["contacts"]} | '
-                     f'{row["stopped_before_contact"]} |')
+    lines += markdown_table(
+        ['person', 'events', 'median lead (s)', 'warned >= 0.4 s ahead',
+         'false alarms (share of warnings)', 'contacts', 'stopped before contact'],
+        [[name, row['events'], _fmt(row['median_lead_s'], '.2f'),
+          _fmt(row['warned_0_4_s_ahead'], '.2f'), f'{row["false_alarm_share"]:.2f}',
+          row['contacts'], row['stopped_before_contact']] for name, row in rows.items()],
+        'lrrrrrr')
     return lines + ['', f'![separation]({collision["plot"]})']
 
 
 def _grouped_markdown(title: str, groups: List[Dict], overall: List[Dict]) -> List[str]:
     """Render MPJPE (mm) by group: a row per group, a column per horizon."""
     horizons = [r['horizon_ms'] for r in overall]
-    lines = ['', f'### By {title}', '',
-             f'| {title} | forecasts | ' + ' | '.join(f'{h} ms' for h in horizons) + ' |',
-             '| --- | ---: |' + ' ---: |' * len(horizons)]
-    for group in groups:
-        cells = ' | '.join(_fmt(r['mpjpe_mm']) for r in group['mpjpe_mm'])
-        lines.append(f'| {group["group"]} | {group["forecasts"]} | {cells} |')
-    return lines
+    return ['', f'### By {title}', ''] + markdown_table(
+        [title, 'forecasts'] + [f'{h} ms' for h in horizons],
+        [[group['group'], group['forecasts']] + [_fmt(r['mpjpe_mm']) for r in group['mpjpe_mm']]
+         for group in groups], 'lr' + 'r' * len(horizons))
 
 
 def plot_errors(path, errors: np.ndarray) -> None:
