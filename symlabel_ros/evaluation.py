@@ -37,10 +37,11 @@ import numpy as np
 
 from symlabel_ros import collision_eval, dataset, metrics, robustness
 from symlabel_ros.collision import GuardLimits
+from symlabel_ros.figures import draw_side_view
 from symlabel_ros.metrics import horizon_index, HORIZONS_MS, LONG_HORIZONS_MS
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
-from symlabel_ros.skeleton import BONES, JOINT_INDEX
+from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
 
 OBSERVED_FRAMES = 50
@@ -634,13 +635,6 @@ def example_windows(test_set: TestSet, count: int = 5) -> List[int]:
     return picks
 
 
-def _side_view(ax, pose: np.ndarray, color, width: float = 1.5,
-               alpha: float = 1.0) -> None:
-    from matplotlib.collections import LineCollection
-    segments = [pose[[parent, child]][:, [0, 2]] for parent, child in BONES]
-    ax.add_collection(LineCollection(segments, colors=color, linewidths=width, alpha=alpha))
-
-
 def plot_examples(evaluation: Evaluation, path, count: int = 5,
                   methods: Optional[Sequence[str]] = None) -> None:
     """
@@ -669,7 +663,7 @@ def plot_examples(evaluation: Evaluation, path, count: int = 5,
         ax = axes[row, 0]
         for back, alpha in ((40, 0.3), (20, 0.6), (1, 1.0)):
             if back <= len(observed):
-                _side_view(ax, observed[-back], 'tab:blue', alpha=alpha)
+                draw_side_view(ax, observed[-back], 'tab:blue', alpha=alpha)
         _frame_axes(ax, observed[-1, pelvis, 0])
         w = test_set.windows[n]
         ax.set_title(f'{test_set.sequences[w.sequence].name} @{w.start}: observed',
@@ -679,9 +673,9 @@ def plot_examples(evaluation: Evaluation, path, count: int = 5,
         for col, h in enumerate(horizons, start=1):
             ax = axes[row, col]
             k = horizon_index(h)
-            _side_view(ax, truth[k], 'black', width=3.5, alpha=0.3)
+            draw_side_view(ax, truth[k], 'black', width=3.5, alpha=0.3)
             for name, poses in forecasts.items():
-                _side_view(ax, poses[k], _color(name))
+                draw_side_view(ax, poses[k], _color(name))
             _frame_axes(ax, truth[k, pelvis, 0])
             ax.set_title(f'+{h} ms', fontsize=8)
     from matplotlib.lines import Line2D

@@ -21,10 +21,11 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 import numpy as np
 
+from symlabel_ros.figures import draw_side_view
 from symlabel_ros.metrics import horizon_index, HORIZONS_MS, mpjpe
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import DT
-from symlabel_ros.skeleton import BONES, JOINT_INDEX
+from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
 
 WORST_COUNT = 3
@@ -331,8 +332,7 @@ def plot_worst(path, worst: Sequence[Moment], label_names: Sequence[str]) -> Non
                                     (moment.forecast, 'tab:red', 'forecast')):
             local = frame.to_model(poses[None])[0]
             top.plot(local[:, _PELVIS, 0], local[:, _PELVIS, 1], color=colour, label=name)
-            for bone in BONES:
-                side.plot(local[-1, list(bone), 0], local[-1, list(bone), 2], color=colour)
+            draw_side_view(side, local[-1], colour)
         top.set(title=f'person {moment.person} at {moment.stamp:.2f} s, '
                 f'{label_names[moment.label]}\n{moment.error * 1000:.0f} mm over the horizon',
                 xlabel='forward (m)', ylabel='left (m)')
@@ -340,6 +340,7 @@ def plot_worst(path, worst: Sequence[Moment], label_names: Sequence[str]) -> Non
         top.legend(fontsize='small')
         side.set(title=f'skeleton at +{len(moment.forecast) * DT:.2f} s', xlabel='forward (m)',
                  ylabel='up (m)')
+        side.autoscale()
         side.axis('equal')
     if not worst:
         axes[0, 0].text(0.5, 0.5, 'no forecast with a complete future', ha='center')
