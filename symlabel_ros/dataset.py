@@ -15,6 +15,12 @@ from symlabel_ros.resample import RATE_HZ, resample
 ACTION_ALIASES = {'walking_extra': 'walking'}
 SPLITS = ('train', 'validation', 'test')
 VALIDATION_SHARE = 0.15
+# The CMU data of a development checkout, relative to the repository root (where make and
+# the README's commands run; make's DATA); every command takes --data instead.
+DEFAULT_CMU_ROOT = '../shared/data/cmu_mocap'
+# How far apart in y copies of a clip played as several persons stand (symlabel_replay,
+# symlabel_bag make, symlabel_bench's crowds), metres.
+PERSON_SPACING_M = 1.5
 
 
 @dataclass

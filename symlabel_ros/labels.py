@@ -26,9 +26,9 @@ import numpy as np
 
 from symlabel_ros import mocap
 from symlabel_ros.model_frame import ModelFrame
+from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
 
-RATE_HZ = 50.0
 
 KINEMATIC_LABELS = (
     'standing', 'walking', 'steps', 'running', 'jumping', 'squatting', 'leaning down',

@@ -31,7 +31,7 @@ from symlabel_ros.resample import RATE_HZ, resample
 class TrainConfig:
     """Everything a training run depends on; a YAML file or flags override it."""
 
-    data: str = '../shared/data/cmu_mocap'
+    data: str = dataset.DEFAULT_CMU_ROOT
     output: str = 'symlabel_ros/models/default.pt'
     checkpoint: str = 'checkpoints/last.pt'
     label_scheme: str = 'kinematic'

@@ -39,6 +39,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros import data, mocap
+from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import resample
 from symlabel_ros.ros import messages
@@ -52,7 +53,6 @@ def type_name(cls: type) -> str:
 
 
 MSG_TYPES = {cls: type_name(cls) for cls in FORMATS.values()}
-PERSON_SPACING_M = 1.5
 FIRST_BODY_ID = 1
 TOPIC = 'skeletons'
 
