@@ -45,7 +45,7 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test colcon-test demo bench train eval model-card lint clean distclean
+.PHONY: venv test colcon-test demo bench soak train eval model-card lint clean distclean
 
 venv: $(STAMP)
 
@@ -106,10 +106,22 @@ lint: venv
 demo: venv
 	$(ROS_ENV) $(BIN)/symlabel_demo
 
-# The tracked report; a plain symlabel_bench writes bench_output/ instead.
+# The tracked report; a plain symlabel_bench writes bench_output/ instead. The predictor,
+# the guard, the node (1, 4, 8 persons at 30 and 50 Hz, every output subscribed) and the
+# accuracy beside them (each predictor case timed for at most 10 s): under 10 minutes
+# on 2 cores.
 bench: venv
-	$(ROS_ENV) $(BIN)/symlabel_bench --json results/benchmark.json \
+	$(ROS_ENV) $(BIN)/symlabel_bench --max-case-seconds 10 --json results/benchmark.json \
 		--markdown results/benchmark.md
+
+# The node for SECONDS with PERSONS at once and id churn (one id replaced every 3 s),
+# every output subscribed, sampled every 10 s: RSS, latency, forecast age, phantom
+# persons, restarts, judged against issue 16's targets (results/soak.json and .md).
+SECONDS ?= 600
+PERSONS ?= 8
+soak: venv
+	$(ROS_ENV) $(BIN)/symlabel_bench --soak $(SECONDS) --persons $(PERSONS) \
+		--json results/soak.json --markdown results/soak.md
 
 # The bundled model and its ablation without labels, side by side (one core each).
 train: venv

@@ -44,7 +44,7 @@ setup(
             'symlabel_demo = symlabel_ros.ros.demo:main',
             'symlabel_train = symlabel_ros.training:main',
             'symlabel_eval = symlabel_ros.evaluation:main',
-            'symlabel_bench = symlabel_ros.benchmark:main',
+            'symlabel_bench = symlabel_ros.bench.cli:main',
         ],
     },
 )

@@ -13,27 +13,18 @@ summary.json). It also draws observed, forecast and true future skeletons to a P
 import argparse
 from dataclasses import dataclass, field
 import json
-import os
 from pathlib import Path
-import subprocess
-import sys
-import threading
 import time
 from typing import Dict, List
 
 import numpy as np
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import qos_profile_sensor_data
-from sensor_msgs.msg import PointCloud2
-from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros.data import load_demo_clip
 from symlabel_ros.evaluation import HORIZONS_MS
 from symlabel_ros.ros import messages
-from symlabel_ros.ros.replay import ClipStream, Pacer
+from symlabel_ros.ros.node_process import Listener, NodeProcess
+from symlabel_ros.ros.replay import ClipStream
 
 PUBLISH_RATE_HZ = 30.0  # an Azure Kinect's body tracking rate
 PERSONS = 2
@@ -47,16 +38,6 @@ class Received:
     published: Dict[int, float] = field(default_factory=dict)  # stamp ns -> wall time
     forecasts: List[tuple] = field(default_factory=list)  # (stamp ns, points, latency s)
     labels: List[str] = field(default_factory=list)
-    lock: threading.Lock = field(default_factory=threading.Lock)
-
-
-def start_node(log_path: Path) -> subprocess.Popen:
-    """Start the node process with the bundled weights; its log goes to log_path."""
-    command = [sys.executable, '-m', 'symlabel_ros.ros.node', '--ros-args',
-               '-p', 'input_format:=k4a_markers', '-p', 'horizon:=1.0']
-    log = open(log_path, 'w')
-    return subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                            env=dict(os.environ, PYTHONUNBUFFERED='1'))
 
 
 class DemoClient:
@@ -64,67 +45,39 @@ class DemoClient:
 
     def __init__(self, stream: ClipStream):
         self.stream = stream
-        self.node = rclpy.create_node('symlabel_demo')
         self.received = Received()
-        self.publisher = self.node.create_publisher(MarkerArray, 'skeletons',
-                                                    qos_profile_sensor_data)
-        self.node.create_subscription(PointCloud2, '/symlabel/forecast/points',
-                                      self._on_points, 10)
-        self.node.create_subscription(String, '/symlabel/labels', self._on_labels, 10)
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.node)
-        self.spinner = threading.Thread(target=self.executor.spin, daemon=True)
-        self.spinner.start()
+        # The node's default input topic, on the domain of the environment.
+        self.listener = Listener(MarkerArray, ('points', 'labels'), name='symlabel_demo',
+                                 on={'points': self._on_points, 'labels': self._on_labels})
 
-    def _on_points(self, msg: PointCloud2) -> None:
+    def _on_points(self, msg, info) -> None:
         now = time.time()
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        with self.received.lock:
-            sent = self.received.published.get(stamp)
-            latency = now - sent if sent is not None else np.nan
-            self.received.forecasts.append((stamp, messages.cloud_array(msg).copy(), latency))
+        sent = self.received.published.get(stamp)
+        latency = now - sent if sent is not None else np.nan
+        self.received.forecasts.append((stamp, messages.cloud_array(msg).copy(), latency))
 
-    def _on_labels(self, msg: String) -> None:
-        with self.received.lock:
-            self.received.labels.extend(msg.data.splitlines())
+    def _on_labels(self, msg, info) -> None:
+        self.received.labels.extend(msg.data.splitlines())
 
-    def wait_for_node(self, process: subprocess.Popen, timeout: float) -> bool:
-        """Wait until the node subscribes to the skeletons (it loads torch first)."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline and process.poll() is None:
-            if self.publisher.get_subscription_count() > 0:
-                # Matched here; give the node's side of discovery a moment too, or the
-                # first best-effort frames are lost and look like a gap.
-                time.sleep(1.0)
-                return True
-            time.sleep(0.1)
-        return False
-
-    def label_names(self, timeout: float = 10.0) -> List[str]:
+    def label_names(self) -> List[str]:
         """Read the node's label_names parameter (the model's); empty if it does not answer."""
-        client = AsyncParameterClient(self.node, '/symlabel')
-        if not client.wait_for_services(timeout):
+        try:
+            return list(self.listener.get_parameters('label_names')[0])
+        except TimeoutError:
             return []
-        future = client.get_parameters(['label_names'])
-        deadline = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.05)  # the spinner thread completes it
-        return list(future.result().values[0].string_array_value) if future.done() else []
 
     def play(self, start_wall: float) -> int:
         """Publish every frame at its time; stamps are wall time, as a live tracker's."""
-        pacer = Pacer()
-        for index, t in enumerate(self.stream.times):
-            pacer.wait(float(t))
-            stamp_ns = int(round((start_wall + t) * 1e9))
-            with self.received.lock:
+        def frames():
+            for index, t in enumerate(self.stream.times):
+                stamp_ns = int(round((start_wall + t) * 1e9))
                 self.received.published[stamp_ns] = time.time()
-            self.publisher.publish(self.stream.message(index, stamp_ns, 'world'))
-        return len(self.stream.times)
+                yield [self.stream.message(index, stamp_ns, 'world')]
+        return self.listener.publish_paced(frames(), PUBLISH_RATE_HZ)
 
     def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
+        self.listener.close()
 
 
 def truth_at(stream: ClipStream, seconds: np.ndarray, person: int) -> np.ndarray:
@@ -257,21 +210,25 @@ def run(output: Path) -> int:
     output.mkdir(parents=True, exist_ok=True)
     stream = ClipStream.from_clip(load_demo_clip(), 'k4a_markers', PERSONS,
                                   rate=PUBLISH_RATE_HZ)
-    rclpy.init()
-    node_process = start_node(output / 'node.log')
+    node = NodeProcess(parameters={'input_format': 'k4a_markers', 'horizon': 1.0},
+                       log_path=output / 'node.log')
     client = DemoClient(stream)
     try:
         print('starting symlabel_node (bundled weights) ...', flush=True)
-        if not client.wait_for_node(node_process, START_TIMEOUT_S):
-            print(f'the node did not come up; its log:\n{(output / "node.log").read_text()}')
+        try:
+            # A moment more for the node's side of discovery, or the first best-effort
+            # frames are lost and look like a gap.
+            client.listener.wait_for_node(node, START_TIMEOUT_S, settle=1.0)
+        except RuntimeError as error:
+            print(error)
             return 1
         print(f'replaying the bundled CMU clip ({stream.times[-1]:.1f} s) as {PERSONS} '
               f'bodies at {PUBLISH_RATE_HZ:.0f} Hz ...', flush=True)
         start_wall = time.time()
         published = client.play(start_wall)
-        time.sleep(1.0)  # the last forecasts are still on their way
+        client.listener.spin_for(1.0)  # the last forecasts are still on their way
         if not client.received.forecasts:
-            print(f'no forecast arrived; node log:\n{(output / "node.log").read_text()}')
+            print(f'no forecast arrived; node log:\n{node.output()}')
             return 1
         errors = forecast_errors(client.received, stream, start_wall)
         measured = figures(client.received, published, float(stream.times[-1]), errors)
@@ -285,12 +242,7 @@ def run(output: Path) -> int:
         return 0
     finally:
         client.close()
-        node_process.terminate()
-        try:
-            node_process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            node_process.kill()
-        rclpy.try_shutdown()
+        node.stop()
 
 
 def main(argv=None) -> int:
