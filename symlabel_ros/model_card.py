@@ -15,6 +15,7 @@ from pathlib import Path
 from symlabel_ros import dataset, labels
 from symlabel_ros.evaluation import markdown, robust_markdown
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
+from symlabel_ros.tables import markdown_table
 
 ACKNOWLEDGEMENT = ('The data used in this project was obtained from mocap.cs.cmu.edu. '
                    'The database was created with funding from NSF EIA-0196217.')
@@ -28,14 +29,14 @@ REFERENCE = {
 
 
 def _split_summary(root) -> str:
-    rows = ['| split | sequences (files, split at capture glitches) | frames at 50 Hz | actions |',
-            '| --- | ---: | ---: | --- |']
+    rows = []
     for split in dataset.SPLITS:
         seqs = dataset.load_cmu(root, split)
-        actions = sorted({s.action for s in seqs})
-        rows.append(f'| {split} | {len(seqs)} | {sum(len(s.joints) for s in seqs)} | '
-                    f'{", ".join(actions)} |')
-    return '\n'.join(rows)
+        rows.append([split, len(seqs), sum(len(s.joints) for s in seqs),
+                     ', '.join(sorted({s.action for s in seqs}))])
+    return '\n'.join(markdown_table(
+        ['split', 'sequences (files, split at capture glitches)', 'frames at 50 Hz',
+         'actions'], rows, 'lrrl'))
 
 
 def _label_feeding(share: float) -> str:
@@ -108,14 +109,12 @@ def _selection(info: dict) -> str:
 
 
 def _targets(report: dict) -> str:
-    rows = ['| method | frame | ' + ' | '.join(f'{h} ms' for h in report['horizons_ms'])
-            + ' |', '|---|---|' + '---:|' * len(report['horizons_ms'])]
     methods = {**report['methods'], **REFERENCE}
-    for name, values in methods.items():
-        for frame in ('world', 'local'):
-            rows.append(f'| {name} | {frame} | '
-                        + ' | '.join(f'{v:.1f}' for v in values[frame]) + ' |')
-    return '\n'.join(rows)
+    rows = [[name, frame] + [f'{v:.1f}' for v in values[frame]]
+            for name, values in methods.items() for frame in ('world', 'local')]
+    horizons = report['horizons_ms']
+    return '\n'.join(markdown_table(['method', 'frame'] + [f'{h} ms' for h in horizons],
+                                    rows, 'll' + 'r' * len(horizons)))
 
 
 def _check(name: str, values, bounds, horizons, frame: str) -> str:

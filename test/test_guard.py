@@ -98,7 +98,7 @@ def guard():
     with ros_context(DOMAIN) as context:
         probe = _Probe(context)
         up = probe.spin_until(lambda: probe.publisher.get_subscription_count() > 0
-                              and 'state' in probe.latest, 60.0)
+                              and {'state', 'speed_scale'} <= set(probe.latest), 60.0)
         assert up, 'the guard did not come up'
         yield probe
         probe.close()
@@ -124,7 +124,11 @@ def test_before_any_forecast_the_guard_is_stale(guard):
 
 def test_an_approaching_walker_is_warned_about_early_and_stopped_before_contact(guard):
     sent = _walk(guard, 2.9)     # from 4 m to the sphere's centre
-    scale = [(t, v) for t, name, v in guard.log if name == 'speed_scale' and t >= sent[0][0]]
+    # From the guard's first output that is no longer 'stale' (it was before the walk; a
+    # busy machine may deliver one more stale reading after the first forecast went out).
+    awake = next(t for t, name, v in guard.log
+                 if name == 'state' and v != 'stale' and t >= sent[0][0])
+    scale = [(t, v) for t, name, v in guard.log if name == 'speed_scale' and t >= awake]
 
     def when(distance):  # the first publication at which the walker is that close
         return next(t for t, x, _ in sent if x - SPHERE[3] <= distance)
