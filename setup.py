@@ -37,7 +37,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'symlabel_node = symlabel_ros.ros.node:main',
+            'symlabel_node = symlabel_ros.ros.node_main:main',
             'symlabel_guard = symlabel_ros.ros.guard:main',
             'symlabel_replay = symlabel_ros.ros.replay:main',
             'symlabel_bag = symlabel_ros.ros.bag:main',

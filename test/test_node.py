@@ -13,7 +13,6 @@ from pathlib import Path
 import re
 import signal
 import subprocess
-import sys
 import time
 from types import SimpleNamespace
 
@@ -360,9 +359,9 @@ def test_a_missing_params_file_is_a_clear_refusal(tmp_path):
 
 @pytest.mark.parametrize('delay', [0.3, 1.0, 2.0, 4.0])
 def test_ctrl_c_at_any_moment_of_start_up_ends_without_a_traceback(delay):
-    # The console script's entry point (setup.py): symlabel_ros.ros.node_main.
-    command = [sys.executable, '-m', 'symlabel_ros.ros.node_main'] + node_command({})[3:]
-    process = subprocess.Popen(command, env=ros_env(domain(2)), stdout=subprocess.PIPE,
+    # The console script's entry point (setup.py), as every test starts the node.
+    assert 'symlabel_ros.ros.node_main' in node_command({})
+    process = subprocess.Popen(node_command({}), env=ros_env(domain(2)), stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, text=True)
     time.sleep(delay)  # into the imports, the model load or the running node
     process.send_signal(signal.SIGINT)

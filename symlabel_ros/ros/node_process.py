@@ -81,7 +81,7 @@ def node_command(parameters: Optional[Dict] = None, input_topic: Optional[str] =
 
     ``input_topic`` remaps the skeleton input; None leaves it on ``skeletons``.
     """
-    command = [sys.executable, '-m', 'symlabel_ros.ros.node', '--ros-args']
+    command = [sys.executable, '-m', 'symlabel_ros.ros.node_main', '--ros-args']
     if params_file:
         command += ['--params-file', str(params_file)]
     for name, value in (parameters or {}).items():
