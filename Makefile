@@ -111,9 +111,11 @@ bench: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --json results/benchmark.json \
 		--markdown results/benchmark.md
 
-# The bundled model and its ablation without labels, side by side (one core each).
+# The bundled model and its ablation without labels, side by side (one core each); the
+# model's f_F is then trained again on top of it (stage label_forecaster, f_L and f_G frozen).
 train: venv
-	$(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml & main=$$!; \
+	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml && \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml) & main=$$!; \
 	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml & ablation=$$!; \
 	wait $$main && wait $$ablation
 

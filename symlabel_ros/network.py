@@ -142,6 +142,28 @@ class LabelForecaster(nn.Module):
         out, _ = self.decoder(inputs, state)
         return self.head(out)
 
+    def forward_sampled(self, poses, past_onehot, future_labels, free):
+        """
+        Training with scheduled sampling: future label logits [B, steps, L].
+
+        Windows where ``free`` [B] (bool) is set run the decoder as at inference, fed the
+        argmax of its own previous step; the others are fed the true previous label
+        ``future_labels`` [B, steps] (ids), as in ``forward_teacher``. The argmax passes
+        no gradient; the state does.
+        """
+        state = self.encode(poses, past_onehot)[0]
+        eye = torch.eye(past_onehot.shape[-1], dtype=past_onehot.dtype,
+                        device=past_onehot.device)
+        weights = _gru_weights(self.decoder)
+        label = past_onehot[:, -1].argmax(-1)
+        logits = []
+        for k in range(future_labels.shape[1]):
+            state = torch.gru_cell(eye[label], state, *weights)
+            step = self.head(state)
+            logits.append(step)
+            label = torch.where(free, step.detach().argmax(-1), future_labels[:, k])
+        return torch.stack(logits, 1)
+
     def forecast(self, poses, past_onehot, steps: int):
         """Inference: each step feeds back the argmax of the previous one."""
         state = self.encode(poses, past_onehot)

@@ -8,10 +8,15 @@ left/right mirroring and time scaling multiply the little CMU data there is, and
 bodies, joint placements, tilts, tracker noise and idle people (``augment``) stand in
 for the people and trackers CMU does not hold. Progress goes to stdout, a checkpoint is
 written every epoch, and ``--resume`` picks it up.
+
+``--stage label_forecaster --init MODEL`` trains f_F alone on top of a model file, the
+other networks frozen (``config/train_label_forecaster.yaml``): with f_L's labels as its
+past, the decoder fed its own argmax as at inference, and label changes weighted
+(``forecaster_*``, ``transition_weight``), it stops merely repeating the last label.
 """
 
 import argparse
-from dataclasses import asdict, dataclass, field, fields, MISSING
+from dataclasses import asdict, dataclass, field, fields, MISSING, replace
 import json
 from pathlib import Path
 import time
@@ -22,9 +27,15 @@ import torch
 
 from symlabel_ros import augment, dataset, labels as label_schemes, skeleton
 from symlabel_ros.body import forecast_to_world, PersonFrame
+from symlabel_ros.metrics import label_transitions
 from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
-from symlabel_ros.predictor import save_model
+from symlabel_ros.predictor import Predictor, save_model
 from symlabel_ros.resample import RATE_HZ, resample
+
+
+STAGES = ('all', 'label_forecaster')
+LABEL_FORECASTER = 'label_forecaster'
+FORECASTER_PAST = ('truth', 'labeler')
 
 
 @dataclass
@@ -78,6 +89,24 @@ class TrainConfig:
     # Decay of an exponential moving average of the weights, taken after every step;
     # the average is validated and saved instead of the last step's weights. 0: off.
     weight_average_decay: float = 0.0
+    # What f_F learns from (both stages; the defaults are the paper's training). Past
+    # labels fed to its encoder and first decoder step: 'truth' (ground truth) or
+    # 'labeler' (f_L's argmax, what f_F gets at inference).
+    forecaster_past: str = 'truth'
+    # Share of windows whose decoder runs free, fed the argmax of its own previous step
+    # as at inference, instead of the true previous label (scheduled sampling).
+    forecaster_free_share: float = 0.0
+    # Cross-entropy weight of the windows whose true label changes within the label
+    # future (1: every window alike; the frames of a window share its weight).
+    transition_weight: float = 1.0
+    # Future frames f_F is trained to forecast (0: ``future``); more than ``future``
+    # lengthens the training windows for f_F's loss alone.
+    label_future: int = 0
+    # 'all' trains every network from scratch. 'label_forecaster' starts from the model
+    # file ``init`` and trains f_F alone: f_L, e_L, e_P and f_G stay frozen, and the label
+    # scheme, history and warm-up come from that file; the last epoch is kept.
+    stage: str = 'all'
+    init: str = ''
     seed: int = 0
     threads: int = 2
     tcn_channels: int = 64
@@ -88,6 +117,22 @@ class TrainConfig:
     @property
     def epochs(self) -> int:
         return self.adam_epochs + self.sgd_epochs
+
+    @property
+    def label_frames(self) -> int:
+        """Future frames of f_F's loss."""
+        return self.label_future or self.future
+
+    def check(self) -> None:
+        """Refuse settings that cannot train, before any data is loaded."""
+        if self.stage not in STAGES:
+            raise SystemExit(f'unknown stage {self.stage!r}; use one of {", ".join(STAGES)}')
+        if self.stage == LABEL_FORECASTER and not self.init:
+            raise SystemExit(f'stage {LABEL_FORECASTER} needs --init, the model file to '
+                             'start from')
+        if self.forecaster_past not in FORECASTER_PAST:
+            raise SystemExit(f'unknown forecaster_past {self.forecaster_past!r}; use one '
+                             f'of {", ".join(FORECASTER_PAST)}')
 
     def net_config(self, num_labels: int) -> NetConfig:
         return NetConfig(num_labels, self.tcn_channels, 5, self.forecaster_hidden,
@@ -115,7 +160,7 @@ class WindowSampler:
     """Random training windows from augmented copies of the sequences, with labels."""
 
     def __init__(self, sequences, scheme, cfg: TrainConfig, rng: np.random.Generator):
-        self.length = cfg.history + cfg.future
+        self.length = cfg.history + max(cfg.future, cfg.label_frames)
         self.cfg, self.rng, self.scheme = cfg, rng, scheme
         self.clips, self.labels, actions = [], [], []
         for seq in sequences:
@@ -137,7 +182,9 @@ class WindowSampler:
 
     def batch(self):
         """
-        Network inputs [B, t, 51], targets [B, t + future, 51] and labels [B, t + future].
+        Network inputs [B, t, 51], targets [B, t + n, 51] and labels [B, t + n].
+
+        n is the longer of ``future`` and the label future.
 
         Inputs are the observed frames with tracker noise, targets the clean frames,
         both in the person frame of the noisy observation (as at inference).
@@ -175,23 +222,57 @@ def generator_labels(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.T
     return torch.where(chosen, predicted, ids)
 
 
+def forecaster_loss(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:
+    """
+    f_F's cross entropy over the label future, as ``cfg`` says to train it.
+
+    The defaults are the paper's: the true past labels, the decoder fed the true previous
+    labels, every frame alike. ``forecaster_past``, ``forecaster_free_share`` and
+    ``transition_weight`` move training towards inference and towards the windows where
+    repeating the last label is wrong.
+    """
+    t, steps = cfg.history, cfg.label_frames
+    future = ids[:, t:t + steps]
+    if cfg.forecaster_past == 'labeler':
+        with torch.no_grad():
+            past = net.onehot(net.labeler(inputs).argmax(-1))
+    else:
+        past = net.onehot(ids[:, :t])
+    if cfg.forecaster_free_share > 0.0:
+        free = torch.rand(len(ids)) < cfg.forecaster_free_share
+        logits = net.forecaster.forward_sampled(inputs, past, future, free)
+    else:
+        logits = net.forecaster.forward_teacher(inputs, past, net.onehot(future))
+    if cfg.transition_weight == 1.0:
+        return label_loss(logits, future)
+    changes = (future != ids[:, t - 1:t]).any(1)
+    weight = torch.where(changes, cfg.transition_weight, 1.0)
+    frames = torch.nn.functional.cross_entropy(logits.transpose(1, 2), future,
+                                               reduction='none')
+    return (frames.mean(1) * weight).sum() / weight.sum()
+
+
 def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):
     """
-    Sum of the three losses; f_F and f_G are fed one-hot labels (generator_labels).
+    Sum of the losses of the stage; f_F and f_G are fed one-hot labels.
 
     ``inputs`` are the observed frames as the network sees them (noisy), ``targets``
-    the clean frames it should re-estimate (warm-up) and forecast.
+    the clean frames it should re-estimate (warm-up) and forecast. The
+    label_forecaster stage has f_F's loss alone.
     """
+    if cfg.stage == LABEL_FORECASTER:
+        part = forecaster_loss(net, inputs, ids, cfg)
+        return part, {'f_F': part.item()}
     t, w = cfg.history, cfg.warmup
-    onehot = net.onehot(ids)
-    fed = generator_labels(net, inputs, ids, cfg)
-    generated = net.generator(inputs, onehot if fed is ids else net.onehot(fed),
+    ids_f_g = ids[:, :t + cfg.future]
+    onehot = net.onehot(ids_f_g)
+    fed = generator_labels(net, inputs, ids_f_g, cfg)
+    generated = net.generator(inputs, onehot if fed is ids_f_g else net.onehot(fed),
                               cfg.future, w)
     parts = {
-        'pose': pose_loss(generated, targets[:, t - w:]),
+        'pose': pose_loss(generated, targets[:, t - w:t + cfg.future]),
         'f_L': label_loss(net.labeler(inputs), ids[:, :t]),
-        'f_F': label_loss(net.forecaster.forward_teacher(inputs, onehot[:, :t],
-                                                         onehot[:, t:]), ids[:, t:]),
+        'f_F': forecaster_loss(net, inputs, ids, cfg),
     }
     return sum(parts.values()), {k: v.item() for k, v in parts.items()}
 
@@ -208,7 +289,13 @@ def validation_windows(sequences, scheme, cfg: TrainConfig):
 @torch.no_grad()
 def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
              cfg: TrainConfig) -> dict:
-    """End-to-end MPJPE (mm, world frame) at 1 s and over all frames, label accuracy."""
+    """
+    End-to-end MPJPE (mm, world frame) at 1 s and over all frames, label scores.
+
+    f_F's frame accuracy at 1 s and over the whole future beside repeating f_L's last
+    label, and the recall and precision of the label changes it announces
+    (``metrics.label_transitions``; NaN where there are none).
+    """
     net.eval()
     observed = joints[:, :cfg.history]
     frame, local = PersonFrame.observe(observed)
@@ -218,14 +305,24 @@ def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
         len(joints), cfg.future, 17, 3))
     error = np.linalg.norm(world - joints[:, cfg.history:], axis=-1).mean(-1) * 1000
     net.train()
+    seen = observed_logits.argmax(-1).numpy()
+    ahead = future_logits.argmax(-1).numpy()
+    true_seen, true_ahead = truth[:, :cfg.history], truth[:, cfg.history:]
+    changes = label_transitions(ahead, seen[:, -1], true_ahead, true_seen[:, -1], RATE_HZ)
     return {
         'mpjpe_1s_mm': float(error[:, -1].mean()),
         'mpjpe_mean_mm': float(error.mean()),
-        'f_L_accuracy': float((observed_logits.argmax(-1).numpy()
-                               == truth[:, :cfg.history]).mean()),
-        'f_F_accuracy_1s': float((future_logits.argmax(-1).numpy()[:, -1]
-                                  == truth[:, -1]).mean()),
+        'f_L_accuracy': float((seen == true_seen).mean()),
+        'f_F_accuracy_1s': float((ahead[:, -1] == truth[:, -1]).mean()),
+        'f_F_accuracy': float((ahead == true_ahead).mean()),
+        'repeat_last_accuracy': float((seen[:, -1:] == true_ahead).mean()),
+        'transition_recall': _number(changes['recall']),
+        'transition_precision': _number(changes['precision']),
     }
+
+
+def _number(value) -> float:
+    return float('nan') if value is None else float(value)
 
 
 class WeightAverage:
@@ -260,14 +357,60 @@ class WeightAverage:
         return {'steps': self.steps, 'weights': self.weights}
 
 
+def trainable(net: SymLabelNet, cfg: TrainConfig) -> list:
+    """Return the parameters the stage trains; the label_forecaster stage freezes the rest."""
+    if cfg.stage != LABEL_FORECASTER:
+        return list(net.parameters())
+    for module in (net.labeler, net.generator):
+        module.requires_grad_(False)
+    return list(net.forecaster.parameters())
+
+
 def make_optimizer(net, cfg: TrainConfig, epoch: int):
     if epoch < cfg.adam_epochs:
-        return torch.optim.Adam(net.parameters(), cfg.adam_lr)
-    return torch.optim.SGD(net.parameters(), cfg.sgd_lr, momentum=0.9)
+        return torch.optim.Adam(trainable(net, cfg), cfg.adam_lr)
+    return torch.optim.SGD(trainable(net, cfg), cfg.sgd_lr, momentum=0.9)
+
+
+def initial_model(cfg: TrainConfig, train_seqs):
+    """
+    Return the network, label scheme, training record and settings the run starts from.
+
+    Stage 'all': a new network, a scheme made (fitted) on the training sequences, no
+    record, ``cfg`` itself. Stage label_forecaster: network, scheme and record from the
+    model file ``cfg.init``, and ``cfg`` with the file's sizes, label scheme and warm-up
+    (so that the stage's record says what the file holds).
+    """
+    if cfg.stage != LABEL_FORECASTER:
+        scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
+                                                  k=cfg.clusters, seed=cfg.seed)
+        return SymLabelNet(cfg.net_config(len(scheme.label_names))), scheme, None, cfg
+    base = Predictor.load(cfg.init, engine='torch')
+    if base.history_frames != cfg.history:
+        raise SystemExit(f'{cfg.init} observes {base.history_frames} frames, the stage '
+                         f'{cfg.history}: set history to {base.history_frames}')
+    net = base.net.cfg
+    if not net.use_labels:
+        raise SystemExit(f'{cfg.init} was trained without labels: its f_G ignores f_F')
+    done = [s for s in base.training_info.get('stages', []) if s['stage'] == cfg.stage]
+    if done:
+        raise SystemExit(f'{cfg.init} already went through stage {cfg.stage} (from weights '
+                         f'{done[-1]["init_weights_sha256"][:12]}): start from those weights')
+    trained = base.training_info.get('config', {})
+    cfg = replace(cfg, tcn_channels=net.tcn_channels, forecaster_hidden=net.forecaster_hidden,
+                  label_encoder_hidden=net.label_encoder_hidden,
+                  pose_encoder_hidden=net.pose_encoder_hidden, use_labels=net.use_labels,
+                  warmup=base.default_warmup,
+                  label_scheme=trained.get('label_scheme', cfg.label_scheme),
+                  clusters=trained.get('clusters', cfg.clusters))
+    record = {**base.training_info, 'init': str(cfg.init),
+              'init_weights_sha256': base.meta['weights_sha256']}
+    return base.net.train(), base.label_scheme, record, cfg
 
 
 def train(cfg: TrainConfig, resume: bool = False) -> dict:
     """Run the whole schedule; returns the final validation metrics."""
+    cfg.check()
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(cfg.threads)
     rng = np.random.default_rng(cfg.seed)
@@ -276,11 +419,9 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
     val_seqs = dataset.load_cmu(cfg.data, 'validation')
     if cfg.train_on_validation:
         train_seqs = train_seqs + val_seqs
-    scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
-                                              k=cfg.clusters, seed=cfg.seed)
+    net, scheme, base, cfg = initial_model(cfg, train_seqs)
     sampler = WindowSampler(train_seqs, scheme, cfg, rng)
     val_joints, val_labels = validation_windows(val_seqs, scheme, cfg)
-    net = SymLabelNet(cfg.net_config(len(scheme.label_names)))
     epoch, history, best = 0, [], None
     optimizer = make_optimizer(net, cfg, 0)
     average = WeightAverage(net, cfg.weight_average_decay) if cfg.weight_average_decay else None
@@ -298,7 +439,8 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
         sampler.rng = rng
         print(f'resumed from {checkpoint} at epoch {epoch}', flush=True)
     print(f'{len(sampler.clips)} training clips, {sum(sampler.counts)} windows, '
-          f'{len(val_joints)} validation windows, labels {scheme.label_names}', flush=True)
+          f'{len(val_joints)} validation windows, labels {scheme.label_names}'
+          + (f'; stage {cfg.stage} from {cfg.init}' if base else ''), flush=True)
     while epoch < cfg.epochs:
         if epoch == cfg.adam_epochs:
             optimizer = make_optimizer(net, cfg, epoch)
@@ -308,7 +450,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
             loss, parts = training_loss(net, *sampler.batch(), cfg)
             optimizer.zero_grad()
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
+            torch.nn.utils.clip_grad_norm_(trainable(net, cfg), 1.0)
             optimizer.step()
             if average:
                 average.update(net)
@@ -327,16 +469,19 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
               + ' '.join(f'{k} {v:.4f}' for k, v in sums.items())
               + f' | val 1s {metrics["mpjpe_1s_mm"]:.1f} mm mean {metrics["mpjpe_mean_mm"]:.1f}'
               f' mm f_L {metrics["f_L_accuracy"]:.2f} f_F@1s {metrics["f_F_accuracy_1s"]:.2f}'
+              f' f_F {metrics["f_F_accuracy"]:.3f} (repeat {metrics["repeat_last_accuracy"]:.3f})'
+              f' changes recall {metrics["transition_recall"]:.2f} precision '
+              f'{metrics["transition_precision"]:.2f}'
               + (f' (last step: mean {last_step["mpjpe_mean_mm"]:.1f} mm)' if last_step else '')
               + f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
               flush=True)
-        if (best is None or cfg.train_on_validation
+        if (best is None or cfg.train_on_validation or cfg.stage == LABEL_FORECASTER
                 or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']):
             best = {'epoch': epoch, 'metrics': metrics,
                     'net': {k: v.clone() for k, v in kept.state_dict().items()}}
             # A run cut short still leaves its best model behind.
             save_model(cfg.output, kept, scheme, cfg.history, cfg.warmup,
-                       _run_info(cfg, best, history))
+                       _run_info(cfg, best, history, base))
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
         torch.save({'net': net.state_dict(), 'optimizer': optimizer.state_dict(),
                     'average': average.state() if average else None,
@@ -344,16 +489,27 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
                    checkpoint)
     net.load_state_dict(best['net'])
     save_model(cfg.output, net, scheme, cfg.history, cfg.warmup,
-               _run_info(cfg, best, history))
+               _run_info(cfg, best, history, base))
     print(f'saved {cfg.output} (best epoch {best["epoch"]}: {best["metrics"]})', flush=True)
     return best['metrics']
 
 
-def _run_info(cfg: TrainConfig, best: dict, history: list) -> dict:
-    """Describe the training run for the model file."""
-    return {'config': asdict(cfg), 'best_epoch': best['epoch'],
+def _run_info(cfg: TrainConfig, best: dict, history: list, base: Optional[dict] = None) -> dict:
+    """
+    Describe the training run for the model file.
+
+    A stage on top of a model file keeps that file's record (what trained f_L and f_G)
+    and appends its own to ``stages``.
+    """
+    info = {'config': asdict(cfg), 'best_epoch': best['epoch'],
             'validation': best['metrics'], 'history': history,
             'wall_time_s': sum(h['seconds'] for h in history)}
+    if base is None:
+        return info
+    stage = {'stage': cfg.stage, 'init': base['init'],
+             'init_weights_sha256': base['init_weights_sha256'], **info}
+    record = {k: v for k, v in base.items() if k not in ('init', 'init_weights_sha256')}
+    return {**record, 'stages': list(record.get('stages', [])) + [stage]}
 
 
 def load_config(path: Optional[str], overrides: dict) -> TrainConfig:

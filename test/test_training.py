@@ -3,6 +3,7 @@
 """Training on real data: the loss goes down, checkpoints resume, the model file loads."""
 
 import numpy as np
+import pytest
 import torch
 
 from symlabel_ros import dataset, labels, skeleton, training
@@ -171,3 +172,65 @@ def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     mixed = training.generator_labels(net, inputs, ids, cfg)
     rows = [(mixed[i] == ids[i]).all() or (mixed[i] == own[i]).all() for i in range(len(ids))]
     assert all(rows)
+
+
+def test_label_forecaster_stage_trains_f_F_alone_on_a_model_file(cmu_root, tmp_path, capsys):
+    torch.manual_seed(0)
+    base = tmp_path / 'base.pt'
+    training.train(training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1,
+                                        sgd_epochs=0, steps_per_epoch=1, output=str(base),
+                                        checkpoint=str(tmp_path / 'base_ck.pt')))
+    stage = training.TrainConfig(**{**TINY, 'forecaster_hidden': 64}, data=str(cmu_root),
+                                 stage='label_forecaster', init=str(base), adam_epochs=1,
+                                 sgd_epochs=1, steps_per_epoch=2, adam_lr=1e-2,
+                                 forecaster_past='labeler', forecaster_free_share=0.5,
+                                 transition_weight=5.0, label_future=60,
+                                 weight_average_decay=0.99, output=str(tmp_path / 'f_F.pt'),
+                                 checkpoint=str(tmp_path / 'f_F_ck.pt'))
+    training.train(stage)
+    assert 'stage label_forecaster from' in capsys.readouterr().out
+    before = Predictor.load(base).net.state_dict()
+    after = Predictor.load(tmp_path / 'f_F.pt')  # loadable: format and checksum hold
+    assert after.label_names == labels.KINEMATIC_LABELS
+    for name, value in after.net.state_dict().items():
+        assert torch.equal(value, before[name]) != name.startswith('forecaster.'), name
+    info = after.training_info
+    assert info['config']['stage'] == 'all' and info['config']['adam_epochs'] == 1
+    (record,) = info['stages']
+    assert record['stage'] == 'label_forecaster' and record['config']['label_future'] == 60
+    assert record['config']['forecaster_hidden'] == 16  # the sizes are the file's
+    assert record['init_weights_sha256'] == Predictor.load(base).meta['weights_sha256']
+    assert len(record['history']) == 2 and 'transition_recall' in record['validation']
+
+
+def test_forecaster_loss_options(cmu_root):
+    torch.manual_seed(0)
+    sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'soccer']
+    scheme = labels.LabelScheme.create('kinematic')
+    cfg = training.TrainConfig(**TINY, label_future=70)
+    inputs, _, ids = training.WindowSampler(sequences, scheme, cfg,
+                                            np.random.default_rng(0)).batch()
+    assert ids.shape == (8, 120)  # windows as long as the label future
+    ids[:4, cfg.history:] = ids[:4, cfg.history - 1:cfg.history]  # no change in these
+    net = SymLabelNet(cfg.net_config(scheme.num_labels))
+    plain = training.forecaster_loss(net, inputs, ids, cfg)
+    # Scheduled sampling with no free window is teacher forcing.
+    cfg.forecaster_free_share = 1e-9
+    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), plain)
+    # Free running decodes as at inference.
+    past = net.onehot(ids[:, :cfg.history])
+    free = net.forecaster.forward_sampled(inputs, past, ids[:, cfg.history:],
+                                          torch.ones(len(ids), dtype=torch.bool))
+    torch.testing.assert_close(free, net.forecaster.forecast(inputs, past, 70))
+    cfg.forecaster_free_share, cfg.transition_weight = 0.0, 1.0 + 1e-9
+    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), plain)
+    changes = (ids[:, cfg.history:] != ids[:, cfg.history - 1:cfg.history]).any(1)
+    assert changes[4:].all() and not changes[:4].any()
+    cfg.transition_weight = 1e6  # only the changing windows count
+    logits = net.forecaster.forward_teacher(inputs, past, net.onehot(ids[:, cfg.history:]))
+    expected = torch.nn.functional.cross_entropy(
+        logits[changes].transpose(1, 2), ids[changes, cfg.history:])
+    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), expected,
+                               rtol=1e-4, atol=1e-4)
+    with pytest.raises(SystemExit, match='needs --init'):
+        training.TrainConfig(stage='label_forecaster').check()
