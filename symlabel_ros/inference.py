@@ -14,7 +14,7 @@ otherwise; both do the same float32 math.
 
 ``NumpyNet(net)`` copies the weights of a ``network.SymLabelNet``; training and GPU
 inference keep using the torch modules, whose forecast this one matches to float32
-rounding (test_benchmark). A NumpyNet holds numpy arrays only: this module imports
+rounding (test_reference). A NumpyNet holds numpy arrays only: this module imports
 torch only to copy weights, so that a process that unpickles one stays light
 (``inference_process``).
 """

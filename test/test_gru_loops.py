@@ -6,7 +6,7 @@ The compiled GRU loops compute what inference.py's numpy loops compute.
 Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
 persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
 every remainder) and widths that are not multiples of the blocks. The whole forecast of
-both loop kinds is compared in test_benchmark. Tolerances follow from float32 arithmetic
+both loop kinds is compared in test_reference. Tolerances follow from float32 arithmetic
 (float32.py): a step's sums run over every input and hidden unit, so a chain of n steps
 rounds n * (inputs + hidden) times; GRU states are at most 1 in magnitude.
 """
