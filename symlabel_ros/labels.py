@@ -28,6 +28,7 @@ from symlabel_ros import mocap
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
+from symlabel_ros.tables import markdown_table
 
 
 KINEMATIC_LABELS = (
@@ -636,12 +637,12 @@ def label_report(sequences, scheme: Optional[LabelScheme] = None,
                  min_share: float = 0.01) -> str:
     """Make a Markdown table: per action, the frames and the share of each label."""
     scheme = scheme or LabelScheme.create('kinematic')
-    lines = ['| action | frames | label shares |', '| --- | ---: | --- |']
+    rows = []
     for action, (count, share) in label_shares(sequences, scheme).items():
         parts = [f'{scheme.label_names[i]} {100.0 * share[i]:.0f}%'
                  for i in np.argsort(-share, kind='stable') if share[i] >= min_share]
-        lines.append(f'| {action} | {count} | {", ".join(parts)} |')
-    return '\n'.join(lines)
+        rows.append([action, count, ', '.join(parts)])
+    return '\n'.join(markdown_table(['action', 'frames', 'label shares'], rows, 'lrl'))
 
 
 def load_by_folder(root, split: str) -> list:

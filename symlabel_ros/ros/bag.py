@@ -31,6 +31,7 @@ from rosbags.typesys import get_typestore, Stores
 from symlabel_ros import data, report
 from symlabel_ros.collision import GeometryError
 from symlabel_ros.collision_eval import load_robot, StreamGuard
+from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.mocap import DataFileError
 from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal, \
     Settings as PipelineSettings
@@ -344,7 +345,7 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     maker.add_argument('--format', choices=sorted(FORMATS), default='k4a_markers',
                        help='message layout (default: k4a_markers)')
     maker.add_argument('--persons', type=int, default=1,
-                       help='copies of the clip, 1.5 m apart (default: 1)')
+                       help=f'copies of the clip, {PERSON_SPACING_M} m apart in y (default: 1)')
     maker.add_argument('--storage', choices=sorted(STORAGES), default='mcap',
                        help='bag storage (default: mcap)')
     maker.add_argument('--rate', type=float, help='resample to this many Hz '

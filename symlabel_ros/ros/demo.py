@@ -21,7 +21,8 @@ import numpy as np
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros.data import load_demo_clip
-from symlabel_ros.evaluation import HORIZONS_MS
+from symlabel_ros.figures import draw_side_view
+from symlabel_ros.metrics import horizon_index, HORIZONS_MS
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.node_process import Listener, NodeProcess
 from symlabel_ros.ros.replay import ClipStream
@@ -105,7 +106,7 @@ def forecast_errors(received: Received, stream: ClipStream, start_wall: float):
             poses = np.stack([mine[c] for c in 'xyz'], -1).reshape(len(times), 17, 3)
             truth = truth_at(stream, stamp * 1e-9 - start_wall + times, person_index)
             for horizon in HORIZONS_MS:
-                k = int(round(horizon / 20.0)) - 1
+                k = horizon_index(horizon)
                 if k < len(times) and np.isfinite(truth[k]).all():
                     errors[horizon].append(1000 * np.linalg.norm(poses[k] - truth[k], axis=-1)
                                            .mean())
@@ -123,7 +124,6 @@ def draw(path: Path, received: Received, stream: ClipStream, start_wall: float,
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot
-    from symlabel_ros.skeleton import BONES
     stamp, points, _ = received.forecasts[len(received.forecasts) // 3]
     body = stream.body_ids[0]
     mine = forecast_frames(points, body)
@@ -149,9 +149,7 @@ def draw(path: Path, received: Received, stream: ClipStream, start_wall: float,
     width = height * (high[0] - low[0]) / (high[1] - low[1]) + 3.0
     figure, axis = pyplot.subplots(figsize=(width, height))
     for pose, colour, style, name in drawn:
-        for parent, child in BONES:
-            axis.plot(pose[[parent, child], 0], pose[[parent, child], 2], style,
-                      color=colour, lw=2, label=name if child == 1 else None)
+        draw_side_view(axis, pose, colour, style, 2.0, label=name)
     axis.plot([], [], '--', color='grey', label='what the person then did')
     axis.set_xlim(low[0], high[0])
     axis.set_ylim(low[1], high[1])
