@@ -13,7 +13,7 @@ Agg canvas: no display, no pyplot state). Times are seconds from the recording's
 from dataclasses import dataclass, field
 import json
 from pathlib import Path
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import matplotlib
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -22,9 +22,10 @@ from matplotlib.patches import Rectangle
 import numpy as np
 
 from symlabel_ros.figures import draw_side_view
-from symlabel_ros.metrics import horizon_index, HORIZONS_MS, mpjpe
+from symlabel_ros.metrics import horizon_index, HORIZONS_MS, label_accuracy, \
+    label_transitions, mpjpe
 from symlabel_ros.model_frame import ModelFrame
-from symlabel_ros.resample import DT
+from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
 
@@ -105,6 +106,51 @@ class Collector:
         stamps, persons, labels, errors = (np.concatenate(c) for c in zip(*self.rows))
         return Analysis(stamps, persons, labels, errors, label_names, step, self.worst(),
                         info)
+
+
+class LabelForecasts:
+    """
+    The forecast labels of a recording, scored against what each person then did.
+
+    What they then did: f_L's label of each later frame, as the forecast made at that
+    frame read it (the current label). With a stride, those are known at every
+    stride-th frame, and the forecast is scored at those frames only.
+    """
+
+    def __init__(self):
+        self.current: Dict[tuple, int] = {}   # (track key, grid frame) -> f_L's label
+        self.rows: List[tuple] = []
+
+    def add(self, keys, frames, current, predicted) -> None:
+        """Add forecasts: track keys, grid frames [N], current labels [N], future [N, H]."""
+        for key, frame, now, future in zip(keys, frames, current, predicted):
+            self.current[(key, int(frame))] = int(now)
+            self.rows.append((key, int(frame), int(now), np.asarray(future, np.int16)))
+
+    def score(self, stride: int) -> Optional[Dict]:
+        """Return frame accuracy against repeating the current label, and the changes."""
+        if not self.rows:
+            return None
+        horizon = len(self.rows[0][3])
+        offsets = np.arange(stride - 1, horizon, stride)   # future frames known later
+        if not len(offsets):
+            return None
+        now = np.array([r[2] for r in self.rows])
+        predicted = np.stack([r[3][offsets] for r in self.rows])
+        truth = np.array([[self.current.get((key, frame + 1 + k), -1) for k in offsets]
+                          for key, frame, _, _ in self.rows])
+        complete = (truth >= 0).all(1)
+        repeated = np.repeat(now[:, None], len(offsets), axis=1)
+        return {
+            'forecasts_scored': int(complete.sum()),
+            'accuracy': _rounded(label_accuracy(predicted, truth)),
+            'repeat_last_accuracy': _rounded(label_accuracy(repeated, truth)),
+            **label_transitions(predicted, now, truth, now, RATE_HZ / stride),
+        }
+
+
+def _rounded(value: float) -> Optional[float]:
+    return None if not np.isfinite(value) else round(float(value), 4)
 
 
 def horizon_table(errors: np.ndarray) -> List[Dict]:
@@ -231,6 +277,7 @@ def markdown(summary: Dict) -> str:
                               f'{labels["seconds"][name]:.2f}']
                              for name in labels['names'] if labels['share'][name] > 0.0],
                             'lrr')
+    lines += _label_forecast_markdown(summary.get('label_forecasts'))
     lines += ['', '### Timeline', '']
     lines += markdown_table(['person', 'label', 'from (s)', 'to (s)'],
                             [[r['person'], r['label'], f'{r["start"]:.2f}', f'{r["end"]:.2f}']
@@ -244,6 +291,24 @@ def markdown(summary: Dict) -> str:
         lines += _collision_markdown(summary['collision'])
     lines += [''] + [f'![{name}]({name})' for name in summary['plots']]
     return '\n'.join(lines) + '\n'
+
+
+def _label_forecast_markdown(scores: Optional[Dict]) -> List[str]:
+    """Render how the forecast labels did against what the persons then did."""
+    if not scores or not scores['forecasts_scored']:
+        return []
+    return ['', '### Forecast labels against what the person then did', '',
+            "The truth: f_L's label of each later frame (the current label of the forecast "
+            f'made there); {scores["forecasts_scored"]} forecasts with a known future. A '
+            'change: the label leaves the current one within the horizon.', ''] + \
+        markdown_table(['frame accuracy', 'repeating the current label', 'forecasts with a '
+                        'change', 'changes announced (recall)', 'announced changes that came '
+                        '(precision)', 'timing error (s)'],
+                       [[_fmt(scores['accuracy'], '.3f'),
+                         _fmt(scores['repeat_last_accuracy'], '.3f'),
+                         _fmt(scores['windows_changing'], '.3f'), _fmt(scores['recall'], '.2f'),
+                         _fmt(scores['precision'], '.2f'),
+                         _fmt(scores['timing_error_s'], '.2f')]], 'rrrrrr')
 
 
 def _collision_markdown(collision: Dict) -> List[str]:

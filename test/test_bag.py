@@ -153,6 +153,14 @@ def test_report_matches_the_predictor_run_directly(analysed, predictor, walking5
         assert share == pytest.approx(expected, abs=1.5 / len(ends))
     assert labels['timeline'][0]['start'] == pytest.approx((history - 1) * 0.02)
     assert summary['forecasts'] == len(ends) and summary['persons'] == [0]
+    # The forecast labels against the current labels of the later forecasts.
+    scored = summary['label_forecasts']
+    complete = ends + 50 <= ends[-1]
+    truth = np.stack([current[np.searchsorted(ends, e + np.arange(STRIDE, 51, STRIDE))]
+                      for e in ends[complete]])
+    assert scored['forecasts_scored'] == complete.sum()
+    assert scored['accuracy'] == pytest.approx(
+        np.mean(direct.labels[complete][:, STRIDE - 1::STRIDE] == truth), abs=1e-4)
     report = (analysed / 'report.md').read_text()
     assert '| 1000 |' in report and 'walking' in report
     for name in summary['plots']:
@@ -195,6 +203,28 @@ def test_report_tables_timeline_and_worst_moments(tmp_path):
     # person 7: two timeline runs, two worst forecasts, one row of the table by person
     assert text.count('| 7 |') == 5 and '### By person' in text
     assert '| sitting | 100 |' in text
+
+
+@pytest.mark.parametrize('stride', [1, 2])
+def test_forecast_labels_are_scored_against_what_the_person_then_did(stride):
+    """A person stands (0) until frame 40, then walks (1); one forecast per due frame."""
+    lived = np.where(np.arange(100) < 40, 0, 1)
+    frames = np.arange(0, 80, stride)
+    key = (0.0, 7)
+    on_time = report.LabelForecasts()     # announces the change exactly when it comes
+    never = report.LabelForecasts()       # repeats the current label
+    for forecasts, timely in ((on_time, True), (never, False)):
+        future = [lived[f + 1:f + 11] if timely else np.full(10, lived[f]) for f in frames]
+        forecasts.add([key] * len(frames), frames, lived[frames], future)
+    right, repeat = on_time.score(stride), never.score(stride)
+    # forecasts up to frame 69 have their 10 future frames in the known timeline
+    assert right['forecasts_scored'] == repeat['forecasts_scored'] == len(
+        [f for f in frames if f + 10 < 80])
+    assert right['accuracy'] == 1.0 and right['recall'] == 1.0 and right['precision'] == 1.0
+    assert right['timing_error_s'] == 0.0
+    assert repeat['recall'] == 0.0 and repeat['precision'] is None
+    assert repeat['accuracy'] == repeat['repeat_last_accuracy'] == right['repeat_last_accuracy']
+    assert right['repeat_last_accuracy'] < 1.0
 
 
 def test_analyze_two_k4a_persons_from_mcap_with_stride(tmp_path):

@@ -233,9 +233,13 @@ def predict(batch: List[Event], store: FrameStore, settings: Settings):
     return histories, settings.predictor.forecast(histories, settings.horizon_frames)
 
 
-def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report.Collector:
-    """Forecast every due state in batches; write the node's messages; collect errors."""
-    collector = report.Collector()
+def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter):
+    """
+    Forecast every due state in batches; write the node's messages; collect the errors.
+
+    Returns the errors (a report.Collector) and the forecast labels (report.LabelForecasts).
+    """
+    collector, label_forecasts = report.Collector(), report.LabelForecasts()
     progress = Progress(sum(len(e.ids) for e in tracked.events), 'forecasting',
                         'forecasts')
     done = 0
@@ -257,12 +261,14 @@ def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter) -> report
             stamps = np.full(len(event.ids), (ns - tracked.first_ns) * 1e-9)
             collector.add(stamps, event.ids, forecast.observed_labels[rows, -1],
                           histories[rows, -1], forecast.poses[rows], truth)
+            label_forecasts.add(event.keys, event.frames, forecast.observed_labels[rows, -1],
+                                forecast.labels[rows])
             if settings.guard is not None:
                 settings.guard.add(stamps, event.ids, event.observed, forecast.poses[rows])
             row = rows.stop
         done += row
         progress.update(done)
-    return collector
+    return collector, label_forecasts
 
 
 def prepare_output(out_dir: Path, force: bool) -> None:
@@ -312,7 +318,7 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
     with BagWriter(output / FORECAST_BAG) as writer:
         settings = Settings(predictor, pipeline, horizon,
                             frozenset(OUTPUT_NAMES[name] for name in outputs), guard)
-        collector = forecast_all(tracked, settings, writer)
+        collector, label_forecasts = forecast_all(tracked, settings, writer)
     wall = time.monotonic() - start
     forecasts = sum(len(e.ids) for e in tracked.events)
     info = {'bag': str(bag), 'topic': topic, 'input_format': fmt,
@@ -322,7 +328,8 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             'stride': stride,
             'history_frames': predictor.history_frames,
             'model': str(model or 'bundled'), 'device': device, 'wall_s': round(wall, 2),
-            'speed_frames_per_s': round(forecasts / wall, 1)}
+            'speed_frames_per_s': round(forecasts / wall, 1),
+            'label_forecasts': label_forecasts.score(stride)}
     if guard is not None:
         info['collision'] = {'robot_file': str(robot), **guard.summary(stride * DT),
                              'plot': SEPARATION_PLOT}
