@@ -1,12 +1,14 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Faults around the node: a hung inference process, and Ctrl-C while it hangs.
+Faults around the node: a hung inference process, a node that lags, Ctrl-C while hung.
 
-One walking person streams at 30 Hz. After 2 s the node's inference process is stopped
-(SIGSTOP: alive, never answering); the watchdog must say so on /diagnostics (ERROR),
-restart it and forecast again. Then the new process is stopped as well and the node
-gets SIGINT: it must exit cleanly, without a traceback, whatever its child does.
+One walking person streams at 30 Hz, stamped on this host's clock (the node's). After
+2 s the node's inference process is stopped (SIGSTOP: alive, never answering); the
+watchdog must say so on /diagnostics (ERROR), restart it and forecast again. At 6 s the
+node itself stops for 1.5 s while input goes on: once it runs again it reads a queue of
+old input, and must say that it lags. Then the new inference process is stopped as well
+and the node gets SIGINT: it must exit cleanly, without a traceback.
 """
 
 import os
@@ -23,8 +25,7 @@ from ros_helpers import cmu_motion, continued, input_type, k4a_ticks, NodeProces
 from symlabel_ros.pipeline import stamp_seconds
 
 RATE = 30.0
-STAMP0 = 3000.0
-HANG_AT_S, END_S = 2.0, 6.0
+HANG_AT_S, LAG_AT_S, LAG_S, END_S = 2.0, 6.0, 1.5, 9.0
 PARAMETERS = {'predict_every': 5}
 
 
@@ -40,19 +41,25 @@ def children(pid: int):
 def hung_run(cmu_root):
     walk = continued(cmu_motion(cmu_root, 'test/walking/walking_1.txt', RATE),
                      int(END_S * RATE))
-    ticks = k4a_ticks({1: walk}, RATE, STAMP0)
-    hang_tick = int(HANG_AT_S * RATE)
+    hang, lag, resume = (int(t * RATE) for t in (HANG_AT_S, LAG_AT_S, LAG_AT_S + LAG_S))
     run = SimpleNamespace()
     node = NodeProcess(domain(2), PARAMETERS)
     try:
         with ros_context(domain(2)) as context:
             probe = Probe(context, input_type('k4a_markers'), ('points', 'diagnostics'))
             probe.wait_for_node(node)
-            probe.publish_paced(ticks[:hang_tick], RATE)
+            run.stamp0 = time.time()  # stamps on the node's clock: its age is judged
+            ticks = k4a_ticks({1: walk}, RATE, run.stamp0)
+            probe.publish_paced(ticks[:hang], RATE)
             run.first_child = children(node.pid)
             os.kill(run.first_child[0], signal.SIGSTOP)
             run.hung_at = time.monotonic()
-            probe.publish_paced(ticks[hang_tick:], RATE)
+            probe.publish_paced(ticks[hang:lag], RATE)
+            os.kill(node.pid, signal.SIGSTOP)  # the whole node: input queues up
+            probe.publish_paced(ticks[lag:resume], RATE)
+            os.kill(node.pid, signal.SIGCONT)
+            run.resumed_at = time.monotonic()
+            probe.publish_paced(ticks[resume:], RATE)
             probe.spin_for(1.2)  # the last diagnostics report
             run.received = probe.received
             run.second_child = children(node.pid)
@@ -92,7 +99,18 @@ def test_forecasts_resume_on_a_new_inference_process(hung_run):
     last = [status(m)[2] for _, m in hung_run.received['diagnostics']][-1]
     assert int(last['inference_restarts']) == 1
     stamps = [stamp_seconds(c.header.stamp) for _, c in hung_run.received['points']]
-    assert max(stamps) > STAMP0 + END_S - 1.0  # served to the end of the stream
+    assert max(stamps) > hung_run.stamp0 + END_S - 1.0  # served to the end of the stream
+
+
+def test_a_node_that_lags_says_so(hung_run):
+    after = [status(m) for arrival, m in hung_run.received['diagnostics']
+             if hung_run.resumed_at <= arrival <= hung_run.resumed_at + 2.5]
+    # A stopped process receives nothing either: the input waited in the sockets, and
+    # the node sees the lag in the age of what it publishes (stamp to publication).
+    lagging = [message for level, message, _ in after if level != b'\x00' and 'old' in message]
+    print('after the node ran again: ' + ' | '.join(lagging[:2]))
+    assert lagging, [m for _, m, _ in after]
+    assert max(float(v['forecast_age_p99_ms']) for _, _, v in after) > 1000.0 * 0.5 * LAG_S
 
 
 def test_sigint_ends_the_node_while_its_child_hangs(hung_run):
