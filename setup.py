@@ -43,7 +43,7 @@ setup(
             'symlabel_bag = symlabel_ros.ros.bag:main',
             'symlabel_demo = symlabel_ros.ros.demo:main',
             'symlabel_train = symlabel_ros.training:main',
-            'symlabel_eval = symlabel_ros.evaluation:main',
+            'symlabel_eval = symlabel_ros.evaluation.cli:main',
             'symlabel_bench = symlabel_ros.bench.cli:main',
         ],
     },

@@ -7,7 +7,7 @@ Other bodies (overall scale, bone lengths, the joint placement of other trackers
 rigs), other frames (floor height, position, heading, a small tilt), tracker noise,
 other input rates, and people standing idle. Training draws them at random
 (``augment_windows``); the robustness protocol of ``symlabel_eval`` applies each one
-alone to the CMU test split (``symlabel_ros.robustness``).
+alone to the CMU test split (``symlabel_ros.evaluation.robustness``).
 
 Every function takes world windows [N, F, 17, 3] (metres, z up) and returns new ones.
 """

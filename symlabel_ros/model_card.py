@@ -234,9 +234,9 @@ def _robustness(robust_json, long_json, report: dict) -> str:
                    if long_json and Path(long_json).is_file() else None)
     return ('## Robustness: other floors, frames, bodies, trackers, idle people\n'
             'The CMU test windows under one change at a time (`symlabel_eval --protocol '
-            'robust`, `symlabel_ros/robustness.py`). The changes are our own transforms '
-            'of the CMU data: they stand in for, and do not replace, recordings of other '
-            'people and rigs, which this machine does not have.\n\nTargets, checked:\n\n'
+            'robust`, `symlabel_ros/evaluation/robustness.py`). The changes are our own '
+            'transforms of the CMU data: they stand in for, and do not replace, recordings of '
+            'other people and rigs, which this machine does not have.\n\nTargets, checked:\n\n'
             + _robust_checks(robust, long_report, report) + '\n\n'
             + robust_markdown(robust).split('\n', 1)[1])
 

@@ -111,7 +111,7 @@ def test_nobody_in_view_is_clear():
 
 
 def test_lead_time_false_alarms_and_contacts_of_a_stream():
-    from symlabel_ros import collision_eval
+    from symlabel_ros.evaluation import collision_eval
     limits = GuardLimits(lookahead=1.0)
     # The person comes from 3 m to 0 m at 1 m/s over frames 0..150 (50 Hz), then stays.
     separation = np.concatenate([3.0 - np.arange(151) / 50.0, np.zeros(20)])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from symlabel_ros import dataset, evaluation
+from symlabel_ros.evaluation import methods as methods_module
 
 # The project's reference numbers (mm, mean over actions of the per-action means, 363
 # windows of the default protocol): the evaluation must reproduce them to 0.1 mm. They
@@ -174,7 +175,7 @@ def test_long_protocol_reports_npss_per_range(test_sequences):
 
 
 def test_missing_models_are_skipped_unless_named(tmp_path, monkeypatch):
-    monkeypatch.setattr(evaluation, 'ABLATION_FILE', tmp_path / 'no_labels.pt')
+    monkeypatch.setattr(methods_module, 'ABLATION_FILE', tmp_path / 'no_labels.pt')
     methods, skipped = evaluation.build_methods(['symlabel_no_labels', 'zero_velocity'])
     assert list(methods) == ['zero_velocity']
     assert 'no_labels.pt not bundled' in skipped['symlabel_no_labels']

@@ -56,7 +56,8 @@ def test_no_core_module_imports_ros():
 
 def test_importing_the_core_loads_no_rclpy():
     modules = ['symlabel_ros.' + p.relative_to(PACKAGE).with_suffix('').as_posix()
-               .replace('/', '.').removesuffix('.__init__') for p in core_files()]
+               .replace('/', '.').removesuffix('.__init__') for p in core_files()
+               if p.name != '__main__.py']  # `python -m` entry points run when imported
     code = ('import importlib, sys\n'
             f'for name in {modules!r}:\n'
             '    importlib.import_module(name)\n'

@@ -30,8 +30,8 @@ from rosbags.typesys import get_typestore, Stores
 
 from symlabel_ros import data, report
 from symlabel_ros.collision import GeometryError
-from symlabel_ros.collision_eval import load_robot, StreamGuard
 from symlabel_ros.dataset import PERSON_SPACING_M
+from symlabel_ros.evaluation.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
 from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal, \
     Settings as PipelineSettings
