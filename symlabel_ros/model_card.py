@@ -92,13 +92,16 @@ def _stage(stage: dict) -> str:
     figures = ', '.join(f'{k} {v:.3f}' for k, v in stage['validation'].items())
     data = 'train and validation files' if cfg['train_on_validation'] else 'train files'
     seen = 'validation, then part of training' if cfg['train_on_validation'] else 'validation'
+    fed = 'label drawn from its softmax' if cfg.get('forecaster_sample') else 'argmax'
+    change = (f'; a per-window change / no change cross entropy weighted '
+              f'{cfg["change_bce_weight"]}' if cfg.get('change_bce_weight') else '')
     return (f'- Then stage {stage["stage"]}: f_F alone trained again on the {data} '
             f'(f_L, e_L, e_P and f_G frozen) from weights {stage["init_weights_sha256"][:12]}'
             f', Adam lr {cfg["adam_lr"]} for {cfg["adam_epochs"]} epochs and SGD for '
             f'{cfg["sgd_epochs"]}, {cfg["steps_per_epoch"]} steps of batch '
             f'{cfg["batch_size"]} per epoch; past labels {past}; the decoder fed its own '
-            f'previous argmax in {cfg["forecaster_free_share"]:.0%} of windows; windows '
-            f'whose label changes weighted {cfg["transition_weight"]}; label future '
+            f'previous {fed} in {cfg["forecaster_free_share"]:.0%} of windows; windows '
+            f'whose label changes weighted {cfg["transition_weight"]}{change}; label future '
             f'{cfg["label_future"] or cfg["future"]} frames; the last epoch is kept '
             f'({seen}: {figures}); {stage["wall_time_s"] / 60:.0f} min.')
 

@@ -142,14 +142,14 @@ class LabelForecaster(nn.Module):
         out, _ = self.decoder(inputs, state)
         return self.head(out)
 
-    def forward_sampled(self, poses, past_onehot, future_labels, free):
+    def forward_sampled(self, poses, past_onehot, future_labels, free, sample=False):
         """
         Training with scheduled sampling: future label logits [B, steps, L].
 
         Windows where ``free`` [B] (bool) is set run the decoder as at inference, fed the
-        argmax of its own previous step; the others are fed the true previous label
-        ``future_labels`` [B, steps] (ids), as in ``forward_teacher``. The argmax passes
-        no gradient; the state does.
+        argmax of its own previous step (``sample``: a label drawn from its softmax); the
+        others are fed the true previous label ``future_labels`` [B, steps] (ids), as in
+        ``forward_teacher``. The fed label passes no gradient; the state does.
         """
         state = self.encode(poses, past_onehot)[0]
         eye = torch.eye(past_onehot.shape[-1], dtype=past_onehot.dtype,
@@ -161,7 +161,9 @@ class LabelForecaster(nn.Module):
             state = torch.gru_cell(eye[label], state, *weights)
             step = self.head(state)
             logits.append(step)
-            label = torch.where(free, step.detach().argmax(-1), future_labels[:, k])
+            own = (torch.multinomial(step.detach().softmax(-1), 1)[:, 0] if sample
+                   else step.detach().argmax(-1))
+            label = torch.where(free, own, future_labels[:, k])
         return torch.stack(logits, 1)
 
     def forecast(self, poses, past_onehot, steps: int):

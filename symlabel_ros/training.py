@@ -96,9 +96,14 @@ class TrainConfig:
     # Share of windows whose decoder runs free, fed the argmax of its own previous step
     # as at inference, instead of the true previous label (scheduled sampling).
     forecaster_free_share: float = 0.0
+    # Free-running windows fed a label drawn from f_F's softmax instead of its argmax.
+    forecaster_sample: bool = False
     # Cross-entropy weight of the windows whose true label changes within the label
     # future (1: every window alike; the frames of a window share its weight).
     transition_weight: float = 1.0
+    # Weight of a per-window binary cross entropy on "the label changes within the label
+    # future", whose probability is the largest over the steps of 1 - p(last past label).
+    change_bce_weight: float = 0.0
     # Future frames f_F is trained to forecast (0: ``future``); more than ``future``
     # lengthens the training windows for f_F's loss alone.
     label_future: int = 0
@@ -240,16 +245,34 @@ def forecaster_loss(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Te
         past = net.onehot(ids[:, :t])
     if cfg.forecaster_free_share > 0.0:
         free = torch.rand(len(ids)) < cfg.forecaster_free_share
-        logits = net.forecaster.forward_sampled(inputs, past, future, free)
+        logits = net.forecaster.forward_sampled(inputs, past, future, free,
+                                                cfg.forecaster_sample)
     else:
         logits = net.forecaster.forward_teacher(inputs, past, net.onehot(future))
-    if cfg.transition_weight == 1.0:
-        return label_loss(logits, future)
     changes = (future != ids[:, t - 1:t]).any(1)
-    weight = torch.where(changes, cfg.transition_weight, 1.0)
-    frames = torch.nn.functional.cross_entropy(logits.transpose(1, 2), future,
-                                               reduction='none')
-    return (frames.mean(1) * weight).sum() / weight.sum()
+    if cfg.transition_weight == 1.0:
+        loss = label_loss(logits, future)
+    else:
+        weight = torch.where(changes, cfg.transition_weight, 1.0)
+        frames = torch.nn.functional.cross_entropy(logits.transpose(1, 2), future,
+                                                   reduction='none')
+        loss = (frames.mean(1) * weight).sum() / weight.sum()
+    if cfg.change_bce_weight > 0.0:
+        loss = loss + cfg.change_bce_weight * change_loss(logits, ids[:, t - 1], changes)
+    return loss
+
+
+def change_loss(logits, last, changes) -> torch.Tensor:
+    """
+    Binary cross entropy of "the label changes within the forecast", one per window.
+
+    ``logits`` [B, steps, L] of f_F's decoder, ``last`` [B] the last past label (ids),
+    ``changes`` [B] (bool) whether the true label future holds another label. A window's
+    probability of a change is the largest over its steps of 1 - p(``last``).
+    """
+    stay = logits.softmax(-1).gather(-1, last[:, None, None].expand(-1, logits.shape[1], 1))
+    change = (1.0 - stay[..., 0]).amax(1).clamp(1e-6, 1.0 - 1e-6)
+    return torch.nn.functional.binary_cross_entropy(change, changes.to(change.dtype))
 
 
 def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):

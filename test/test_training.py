@@ -232,5 +232,21 @@ def test_forecaster_loss_options(cmu_root):
         logits[changes].transpose(1, 2), ids[changes, cfg.history:])
     torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), expected,
                                rtol=1e-4, atol=1e-4)
+    # Sampling from the softmax feeds other labels than the argmax, not other logits first.
+    torch.manual_seed(1)
+    sampled = net.forecaster.forward_sampled(inputs, past, ids[:, cfg.history:],
+                                             torch.ones(len(ids), dtype=torch.bool), True)
+    torch.testing.assert_close(sampled[:, 0], free[:, 0])
+    assert not torch.allclose(sampled, free)
+    # The change loss: a window changes when some step leaves the last label.
+    cfg.transition_weight, cfg.change_bce_weight = 1.0, 1.0
+    last = ids[:, cfg.history - 1]
+    stay = logits.softmax(-1).gather(-1, last[:, None, None].expand(-1, 70, 1))[..., 0]
+    bce = torch.nn.functional.binary_cross_entropy((1 - stay).amax(1), changes.float())
+    torch.testing.assert_close(training.change_loss(logits, last, changes), bce)
+    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), plain + bce)
+    certain = torch.full_like(logits, -30.0)
+    certain.scatter_(-1, ids[:, cfg.history:, None], 30.0)  # the truth, sure of itself
+    assert training.change_loss(certain, last, changes) < 1e-4
     with pytest.raises(SystemExit, match='needs --init'):
         training.TrainConfig(stage='label_forecaster').check()
