@@ -275,7 +275,7 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         + f'.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
         '## Training\n' + _schedule(info, predictor),
         '## Labels\nKinematic labels from the skeleton alone (rules and thresholds in '
-        '`symlabel_ros/labels.py`). Share of each label per action folder:\n\n'
+        '`symlabel_ros/labels/kinematic.py`). Share of each label per action folder:\n\n'
         f'Train split:\n\n{labels.label_report(train, scheme)}\n\n'
         f'Test split:\n\n{labels.label_report(test, scheme)}',
         "## Test results and targets\nThe issue's reference learned forecaster is shown "

@@ -7,6 +7,7 @@ import pytest
 
 from symlabel_ros import labels as lb
 from symlabel_ros.dataset import Sequence50
+from symlabel_ros.labels import clusters, kinematic
 from symlabel_ros.skeleton import JOINT_INDEX as J
 
 NAMES = lb.KINEMATIC_LABELS
@@ -54,7 +55,7 @@ def _motion(keys, seconds):
 
 def _segments(labels):
     """Run-length labels as a list of (name, frames)."""
-    starts, ends = lb._segments(labels)
+    starts, ends = kinematic._segments(labels)
     return [(NAMES[labels[s]], e - s) for s, e in zip(starts, ends)]
 
 
@@ -209,7 +210,7 @@ def _random_walks(seed, count=3, frames=120):
 
 def test_cluster_features_repeat_the_last_pose():
     joints = _random_walks(1, 1, 30)[0]
-    feats = lb._cluster_features(joints, 10)
+    feats = clusters._cluster_features(joints, 10)
     assert feats.shape == (30, 11 * 51)
     last = feats[-1].reshape(11, 17, 3)
     np.testing.assert_allclose(last, np.broadcast_to(last[0], last.shape))
@@ -226,7 +227,7 @@ def test_kmeans_is_deterministic_and_predicts_nearest_centre():
     ids = a.predict(test)
     np.testing.assert_array_equal(ids, b.predict(test))
     assert ids.shape == (len(test),) and set(ids) <= set(range(5))
-    x = (lb._cluster_features(test, 10) - a.mean) @ a.components.T
+    x = (clusters._cluster_features(test, 10) - a.mean) @ a.components.T
     dist = np.linalg.norm(x[:, None] - a.centres[None], axis=-1)
     np.testing.assert_array_equal(ids, dist.argmin(axis=1))
     assert a.label_names == tuple(f'cluster {i}' for i in range(5))

@@ -23,6 +23,7 @@ from ros_helpers import cmu_motion, continued, input_type, k4a_ticks, NodeProces
     ros_context
 
 from symlabel_ros.pipeline import stamp_seconds
+from symlabel_ros.ros.node import AGE_WARN_S
 
 RATE = 30.0
 HANG_AT_S, LAG_AT_S, LAG_S, END_S = 2.0, 6.0, 1.5, 9.0
@@ -110,7 +111,8 @@ def test_a_node_that_lags_says_so(hung_run):
     lagging = [message for level, message, _ in after if level != b'\x00' and 'old' in message]
     print('after the node ran again: ' + ' | '.join(lagging[:2]))
     assert lagging, [m for _, m, _ in after]
-    assert max(float(v['forecast_age_p99_ms']) for _, _, v in after) > 1000.0 * 0.5 * LAG_S
+    # The backlog's newest input is forecast first: how old the rest gets varies.
+    assert max(float(v['forecast_age_p99_ms']) for _, _, v in after) > 1000.0 * AGE_WARN_S
 
 
 def test_sigint_ends_the_node_while_its_child_hangs(hung_run):

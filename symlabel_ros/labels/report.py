@@ -1,0 +1,70 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The share of each label per action folder (``python -m symlabel_ros.labels``)."""
+
+import argparse
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from symlabel_ros import mocap
+from symlabel_ros.labels.scheme import LabelScheme
+from symlabel_ros.tables import markdown_table
+
+
+def label_shares(sequences, scheme: Optional[LabelScheme] = None
+                 ) -> Dict[str, Tuple[int, np.ndarray]]:
+    """Per action: (frame count, share of each label) under ``scheme`` (kinematic)."""
+    scheme = scheme or LabelScheme.create('kinematic')
+    ids: Dict[str, List[np.ndarray]] = {}
+    for seq in sequences:
+        ids.setdefault(seq.action, []).append(scheme.label_sequence(seq))
+    out = {}
+    for action in sorted(ids):
+        frames = np.concatenate(ids[action])
+        out[action] = (len(frames),
+                       np.bincount(frames, minlength=scheme.num_labels) / max(len(frames), 1))
+    return out
+
+
+def label_report(sequences, scheme: Optional[LabelScheme] = None,
+                 min_share: float = 0.01) -> str:
+    """Make a Markdown table: per action, the frames and the share of each label."""
+    scheme = scheme or LabelScheme.create('kinematic')
+    rows = []
+    for action, (count, share) in label_shares(sequences, scheme).items():
+        parts = [f'{scheme.label_names[i]} {100.0 * share[i]:.0f}%'
+                 for i in np.argsort(-share, kind='stable') if share[i] >= min_share]
+        rows.append([action, count, ', '.join(parts)])
+    return '\n'.join(markdown_table(['action', 'frames', 'label shares'], rows, 'lrl'))
+
+
+def load_by_folder(root, split: str) -> list:
+    """
+    Load a CMU split as 50 Hz ``Sequence50`` whose action is the folder name.
+
+    Unlike ``dataset.load_cmu`` this keeps ``walking_extra`` apart from ``walking``.
+    """
+    from symlabel_ros import dataset
+    tree = mocap.cmu_tree(root)
+    out = []
+    for path in dataset.list_files(root, split):
+        clip = mocap.load_expmap(path, tree, path.parent.name)
+        out.append(dataset.Sequence50(dataset.clip_to_50hz(clip), path.stem,
+                                      path.parent.name))
+    return out
+
+
+def main(argv=None) -> int:
+    """Print the kinematic label shares per action folder of a CMU split."""
+    parser = argparse.ArgumentParser(
+        description='Share of each kinematic label per action folder of a CMU split.')
+    parser.add_argument('--data', required=True, help='CMU mocap root (cmu_mocap)')
+    parser.add_argument('--split', default='train',
+                        choices=('train', 'validation', 'test'))
+    parser.add_argument('--min-share', type=float, default=0.01,
+                        help='leave out labels below this share (default 0.01)')
+    args = parser.parse_args(argv)
+    print(f'kinematic labels, CMU {args.split} split (50 Hz frames)')
+    print(label_report(load_by_folder(args.data, args.split), min_share=args.min_share))
+    return 0

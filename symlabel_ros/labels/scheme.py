@@ -1,0 +1,113 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""One interface for every label source: ``LabelScheme`` (name, names, labels, state)."""
+
+from dataclasses import dataclass
+from typing import Dict, Optional, Sequence, Tuple
+
+import numpy as np
+
+from symlabel_ros import mocap
+from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H36M_LABELS11
+from symlabel_ros.labels.clusters import ClusterLabeler
+from symlabel_ros.labels.kinematic import KINEMATIC_LABELS, kinematic_labels
+
+
+SCHEMES = ('kinematic', 'clusters', 'actions', 'h36m11')
+
+
+@dataclass
+class LabelScheme:
+    """
+    A label source by name: its label names, how to label a sequence, its state.
+
+    ``kinematic`` and ``clusters`` label joints alone (``label``); ``actions`` (per-file
+    action names) and ``h36m11`` (the authors' frame-wise labels) need the data set's
+    annotation, so only ``label_sequence`` works for them. ``state_dict`` /
+    ``from_state`` round-trip the scheme as numpy arrays for the model file.
+    """
+
+    name: str
+    label_names: Tuple[str, ...]
+    clusters: Optional[ClusterLabeler] = None
+
+    @property
+    def num_labels(self) -> int:
+        return len(self.label_names)
+
+    @property
+    def from_joints(self) -> bool:
+        """Tell whether labels come from the skeleton alone (usable on live input)."""
+        return self.name in ('kinematic', 'clusters')
+
+    @classmethod
+    def create(cls, name: str, sequences=(), k: int = 8, seed: int = 0,
+               vocabulary: Optional[Sequence[str]] = None,
+               skeleton_json=None) -> 'LabelScheme':
+        """
+        Make a scheme by name.
+
+        ``clusters`` fits and ``actions`` reads its vocabulary on ``sequences``
+        (``Sequence50`` or arrays [F, 17, 3]; training data only).
+        """
+        if name == 'kinematic':
+            return cls(name, KINEMATIC_LABELS)
+        if name == 'clusters':
+            joints = [getattr(s, 'joints', s) for s in sequences]
+            if not joints:
+                raise ValueError('the clusters scheme needs training sequences to fit')
+            labeler = ClusterLabeler(k, seed=seed).fit(joints)
+            return cls(name, labeler.label_names, labeler)
+        if name == 'actions':
+            if vocabulary is None:
+                vocabulary = sorted({s.action for s in sequences})
+            if not vocabulary:
+                raise ValueError('the actions scheme needs a vocabulary or sequences')
+            return cls(name, tuple(vocabulary))
+        if name == 'h36m11':
+            names = H36M_LABELS11 if skeleton_json is None else tuple(
+                mocap.h36m_label_names(skeleton_json))
+            return cls(name, names)
+        raise ValueError(f'unknown label scheme {name!r}; use one of {SCHEMES}')
+
+    def label(self, joints: np.ndarray) -> np.ndarray:
+        """Label ids [F] of joints [F, 17, 3] (kinematic and clusters schemes)."""
+        if self.name == 'kinematic':
+            return kinematic_labels(joints)
+        if self.name == 'clusters':
+            return self.clusters.predict(joints)
+        raise ValueError(f'the {self.name} scheme needs data set labels: use '
+                         'label_sequence')
+
+    def label_sequence(self, sequence) -> np.ndarray:
+        """Label ids [F] of a ``Sequence50`` under this scheme."""
+        if self.from_joints:
+            return self.label(sequence.joints)
+        if self.name == 'actions':
+            return action_labels([sequence], self.label_names)[0][0]
+        if sequence.labels is None:
+            raise ValueError(f'{sequence.name} has no frame-wise labels')
+        return h36m_frame_labels(sequence.labels, len(sequence.joints), self.num_labels)
+
+    def state_dict(self) -> Dict[str, np.ndarray]:
+        """Return the scheme as numpy arrays; cluster state under keys 'clusters.*'."""
+        state = {'scheme': np.array(self.name), 'label_names': np.array(self.label_names)}
+        if self.clusters is not None:
+            state.update({f'clusters.{k}': v for k, v in self.clusters.state_dict().items()})
+        return state
+
+    @classmethod
+    def from_state(cls, state: Dict[str, np.ndarray]) -> 'LabelScheme':
+        name = str(np.asarray(state['scheme']))
+        if name not in SCHEMES:
+            raise ValueError(f'unknown label scheme {name!r} in the state')
+        names = tuple(str(n) for n in np.asarray(state['label_names']).reshape(-1))
+        clusters = None
+        if name == 'clusters':
+            clusters = ClusterLabeler.from_state(
+                {k[len('clusters.'):]: v for k, v in state.items()
+                 if k.startswith('clusters.')})
+        elif name == 'kinematic' and names != KINEMATIC_LABELS:
+            raise ValueError('kinematic label names in the state differ from this '
+                             "version's KINEMATIC_LABELS")
+        return cls(name, names, clusters)
