@@ -39,9 +39,9 @@ STAMP := $(VENV)/.installed
 # The package is installed editable, so Python sources are used in place. Editable installs
 # leave out data_files, so install_data copies them (setup.py's list: package.xml, ament
 # resource marker, launch, config, models) into .venv/share; a change to them re-runs this.
-# The editable install also compiles symlabel_ros/gru_loops.c in place; an edit re-runs it.
+# The editable install also compiles symlabel_ros/engines/gru_loops.c in place; an edit re-runs it.
 INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symlabel_ros \
-	symlabel_ros/gru_loops.c \
+	symlabel_ros/engines/gru_loops.c \
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
@@ -61,11 +61,11 @@ else
 	@echo "note: no $(ROS2_WHEELS): the venv gets no ros2 CLI, launch or launch_testing" \
 		"(a ROS 2 installation provides them; see README, Quick start)"
 endif
-	@echo "installing symlabel_ros (editable; compiles symlabel_ros/gru_loops.c)"
-	rm -f symlabel_ros/_gru_loops*.so  # a failed build must not leave an old one in use
+	@echo "installing symlabel_ros (editable; compiles symlabel_ros/engines/gru_loops.c)"
+	rm -f symlabel_ros/engines/_gru_loops*.so  # a failed build must not leave an old one in use
 	$(PIP) install -q --no-deps -e . 2>&1 | $(PIP_FILTER)
-	@$(BIN)/python -c 'from symlabel_ros import gru_loops; gru_loops.library_path() or print( \
-		"warning: symlabel_ros/gru_loops.c was not compiled (no C compiler?): forecasts run " \
+	@$(BIN)/python -c 'from symlabel_ros.engines import gru_loops; gru_loops.library_path() or print( \
+		"warning: symlabel_ros/engines/gru_loops.c was not compiled (no C compiler?): forecasts run " \
 		"their GRU loops in numpy, about half as fast")'
 	rm -rf $(VENV)/share/symlabel_ros
 	$(BIN)/python -W ignore setup.py -q install_data --install-dir $(VENV_ABS)
@@ -158,4 +158,4 @@ clean:
 	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
 
 distclean: clean
-	rm -rf $(VENV) symlabel_ros/_gru_loops*.so
+	rm -rf $(VENV) symlabel_ros/engines/_gru_loops*.so

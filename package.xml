@@ -11,7 +11,7 @@
   <maintainer email="maintainers@symlabel-ros.invalid">The symlabel_ros Authors</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- setup.py compiles the GRU loops (symlabel_ros/gru_loops.c) -->
+  <!-- setup.py compiles the GRU loops (symlabel_ros/engines/gru_loops.c) -->
   <build_depend>python3-dev</build_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -20,10 +20,11 @@ setup(
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/models', glob(package_name + '/models/*.pt')),
     ],
-    # The compiled GRU loops: a plain C library loaded with ctypes (symlabel_ros/gru_loops.py;
+    # The compiled GRU loops: a plain C library loaded with ctypes (engines/gru_loops.py;
     # -fno-trapping-math lets GCC vectorise more freely, results unchanged);
     # without a C compiler the package still works, on numpy loops.
-    ext_modules=[Extension(package_name + '._gru_loops', [package_name + '/gru_loops.c'],
+    ext_modules=[Extension(package_name + '.engines._gru_loops',
+                           [package_name + '/engines/gru_loops.c'],
                            extra_compile_args=['-O3', '-fno-trapping-math', '-Wno-psabi'],
                            optional=True)],
     install_requires=['numpy', 'setuptools', 'threadpoolctl'],

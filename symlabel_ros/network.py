@@ -13,7 +13,7 @@ per-frame displacements, which keeps long forecasts smooth and eases learning.
 The free-running loops of d_F and f_G run as ``torch.gru_cell`` steps on the ``nn.GRU``
 weights: the same arithmetic as calling the GRU one step at a time, without its per-call
 overhead; training runs them with autograd. CPU inference runs a numpy copy of the
-trained weights (``symlabel_ros.inference``).
+trained weights (``symlabel_ros.engines``).
 """
 
 from dataclasses import asdict, dataclass

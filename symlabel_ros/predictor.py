@@ -21,8 +21,8 @@ import torch
 
 from symlabel_ros import labels as label_schemes
 from symlabel_ros.body import forecast_to_world, PersonFrame, REFERENCE_BONES
-from symlabel_ros.inference import NumpyNet
-from symlabel_ros.inference_process import InferenceProcess
+from symlabel_ros.engines.numpy_net import NumpyNet
+from symlabel_ros.engines.process import InferenceProcess
 from symlabel_ros.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS

@@ -1,7 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The compiled GRU loops compute what inference.py's numpy loops compute.
+The compiled GRU loops compute what the numpy engine's loops compute.
 
 Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
 persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros import gru_loops
-from symlabel_ros.inference import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
+from symlabel_ros.engines import gru_loops
+from symlabel_ros.engines.numpy_net import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
 from symlabel_ros.network import NetConfig, SymLabelNet
 
 BATCHES = [1, 2, 3, 4, 5, 8, 9]

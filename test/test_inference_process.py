@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros.inference import NumpyNet
-from symlabel_ros.inference_process import InferenceProcess, InferenceProcessError
+from symlabel_ros.engines.numpy_net import NumpyNet
+from symlabel_ros.engines.process import InferenceProcess, InferenceProcessError
 from symlabel_ros.network import NetConfig, SymLabelNet
 
 

@@ -16,14 +16,14 @@ otherwise; both do the same float32 math.
 inference keep using the torch modules, whose forecast this one matches to float32
 rounding (test_reference). A NumpyNet holds numpy arrays only: this module imports
 torch only to copy weights, so that a process that unpickles one stays light
-(``inference_process``).
+(``engines.process``).
 """
 
 from typing import List, NamedTuple, Optional, Sequence, TYPE_CHECKING
 
 import numpy as np
 
-from symlabel_ros import gru_loops
+from symlabel_ros.engines import gru_loops
 
 if TYPE_CHECKING:
     from torch import nn

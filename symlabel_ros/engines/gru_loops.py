@@ -3,9 +3,9 @@
 """
 The compiled GRU loops of gru_loops.c, called through ctypes.
 
-setup.py builds gru_loops.c into ``symlabel_ros/_gru_loops*.so`` (a plain shared library
+setup.py builds gru_loops.c into ``symlabel_ros/engines/_gru_loops*.so`` (a plain shared library
 with no Python API, so ctypes loads it). ``load()`` returns None where it was not built
-(no C compiler); inference.py then runs the same loops in numpy (``NumpyLoops``, which
+(no C compiler); numpy_net.py then runs the same loops in numpy (``NumpyLoops``, which
 has this module's interface).
 """
 
@@ -43,7 +43,7 @@ def _ptr(array: np.ndarray) -> int:
 
 
 class GruLoops:
-    """The three loops; arguments are float32 arrays in inference.py's layouts."""
+    """The three loops; arguments are float32 arrays in numpy_net.py's layouts."""
 
     def __init__(self, library: ctypes.CDLL):
         for name, argtypes in _SIGNATURES.items():

@@ -8,7 +8,7 @@ a ROS executor that decodes 50 Hz input in Python, both threads of one process w
 each other for the GIL: in the node, inference of 4 persons took 11 ms instead of 8 and
 input decoding slowed too. In a child process the forecast runs on the other core at
 full speed. Requests and replies are pickles over the child's stdin and stdout; the
-child imports numpy and ``symlabel_ros.inference`` only (no torch, no rclpy).
+child imports numpy and ``symlabel_ros.engines.numpy_net`` only (no torch, no rclpy).
 """
 
 import os
@@ -20,7 +20,7 @@ import threading
 
 import numpy as np
 
-from symlabel_ros.inference import NumpyNet
+from symlabel_ros.engines.numpy_net import NumpyNet
 
 
 class InferenceProcessError(RuntimeError):
