@@ -282,6 +282,13 @@ def _empty(tmp_path):
     return path
 
 
+def _no_frame_id(tmp_path):
+    """Write a recording whose every message has an empty frame_id: all of it refused."""
+    path = tmp_path / 'no_frame_id'
+    bag.make(data.DEMO_CLIP, path, 'pose_array', frame_id='')
+    return path
+
+
 def _write(path):
     path.write_text('1 2 3\n')
     return path
@@ -300,6 +307,9 @@ BAD_BAGS = {
     'truncated mcap': (lambda tmp: _truncated(tmp, 'mcap'), 'cannot read'),
     'corrupt mcap chunk': (_corrupt_chunk, 'truncated'),
     'no messages': (_empty, 'no messages'),
+    'every frame_id empty': (_no_frame_id, 'nothing to forecast: no person was tracked for 50 '
+                             'frames (1.00 s) in a row; refused or repaired input: 358 '
+                             'frame_id_empty'),
 }
 
 

@@ -298,9 +298,11 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
     finally:
         reader.close()
     if not any(e.ids for e in tracked.events):
+        refused = ', '.join(f'{n} {k}' for k, n in tracked.problems.most_common())
         raise BagError(f'{path}: nothing to forecast: no person was tracked for '
                        f'{predictor.history_frames} frames '
-                       f'({predictor.history_frames * DT:.2f} s) in a row')
+                       f'({predictor.history_frames * DT:.2f} s) in a row'
+                       + (f'; refused or repaired input: {refused}' if refused else ''))
     return predictor, pipeline, tracked, connection.topic, fmt
 
 
