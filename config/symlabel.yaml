@@ -17,3 +17,7 @@
     track_timeout: 1.0             # s unseen before a person is dropped
     max_gap: 0.25                  # s between frames above which a history restarts
     publish_markers: true          # RViz markers on ~/markers (run time)
+    stamp_tolerance: 1.0           # s a stamp may jump from the ones before (unless the next
+                                   # message confirms it) or lie ahead of the node's clock
+    max_range: 50.0                # m from the input frame's origin beyond which joints are
+                                   # implausible (a map frame of a large hall may need more)

@@ -13,7 +13,7 @@ import sys
 
 from ament_index_python.packages import get_package_prefix, PackageNotFoundError
 import pytest
-from rclpy.parameter import parameter_dict_from_yaml_file
+from rclpy.parameter import parameter_dict_from_yaml_file, parameter_value_to_python
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'symlabel.yaml'
 
@@ -46,3 +46,14 @@ def test_rviz_without_rviz2_is_refused_before_anything_starts():
     assert result.returncode != 0, output
     assert 'RViz2 is not installed' in output, output
     assert 'process started' not in output, output
+
+
+def test_the_parameter_file_holds_every_node_parameter_at_its_default():
+    from symlabel_ros.ros.node import RUN_TIME_PARAMETERS, START_UP_PARAMETERS
+    parameters = parameter_dict_from_yaml_file(str(CONFIG), use_wildcard=True,
+                                               target_nodes=['/symlabel'])
+    for name, default, _, _ in START_UP_PARAMETERS + RUN_TIME_PARAMETERS:
+        assert name in parameters, f'config/symlabel.yaml lacks {name}'
+        value = parameter_value_to_python(parameters[name].value)
+        assert (list(value) if isinstance(value, (list, tuple)) else value) == (
+            list(default) if isinstance(default, tuple) else default), name
