@@ -73,6 +73,10 @@ class Settings:
     # confirms a real jump: a restarted tracker, a looped bag) or lie ahead of the clock.
     stamp_tolerance: float = 1.0
     max_range: float = 50.0  # m from the frame's origin (the sensor) a joint may lie
+    # A live node's outputs without a frame_id cannot be placed (TF, RViz): it refuses
+    # such input. A recording's analysis measures motion against its own future, which
+    # needs no frame: it counts them and goes on.
+    require_frame_id: bool = True
 
 
 @dataclass
@@ -166,6 +170,8 @@ class ForecastPipeline:
             if refusal is not None:
                 result.counted[refusal.value] += 1
             return self._counted(result)
+        if not header.frame_id:   # accepted without one (require_frame_id off): counted
+            result.counted[Refusal.FRAME_ID_EMPTY.value] += 1
         stamp = stamp_seconds(header.stamp)
         if self._timeline is not None and abs(stamp - self._timeline) > \
                 self.settings.stamp_tolerance:   # a confirmed jump: the old time is gone
@@ -194,7 +200,7 @@ class ForecastPipeline:
         """Why a message's header cannot be believed, or None."""
         if not 0 <= header.stamp.nanosec < NANOSEC_PER_SEC:
             return Refusal.STAMP_INVALID
-        if not header.frame_id:
+        if not header.frame_id and self.settings.require_frame_id:
             return Refusal.FRAME_ID_EMPTY
         stamp, tolerance = stamp_seconds(header.stamp), self.settings.stamp_tolerance
         if clock and stamp - clock > tolerance:

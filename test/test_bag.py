@@ -282,13 +282,6 @@ def _empty(tmp_path):
     return path
 
 
-def _no_frame_id(tmp_path):
-    """Write a recording whose every message has an empty frame_id: all of it refused."""
-    path = tmp_path / 'no_frame_id'
-    bag.make(data.DEMO_CLIP, path, 'pose_array', frame_id='')
-    return path
-
-
 def _write(path):
     path.write_text('1 2 3\n')
     return path
@@ -307,9 +300,6 @@ BAD_BAGS = {
     'truncated mcap': (lambda tmp: _truncated(tmp, 'mcap'), 'cannot read'),
     'corrupt mcap chunk': (_corrupt_chunk, 'truncated'),
     'no messages': (_empty, 'no messages'),
-    'every frame_id empty': (_no_frame_id, 'nothing to forecast: no person was tracked for 50 '
-                             'frames (1.00 s) in a row; refused or repaired input: 358 '
-                             'frame_id_empty'),
 }
 
 
@@ -320,6 +310,28 @@ def test_bad_bags_exit_2_with_a_clear_message(case, tmp_path, capsys):
     assert code == 2, err
     assert err.startswith('symlabel_bag: ') and message in err and 'Traceback' not in err
     assert not (tmp_path / 'out').exists()
+
+
+def test_a_recording_without_frame_ids_is_analysed_and_says_so(tmp_path, capsys):
+    recording = tmp_path / 'no_frame_id'
+    bag.make(data.DEMO_CLIP, recording, 'pose_array', frame_id='')
+    code, err = run(capsys, 'analyze', recording, '--output', tmp_path / 'out')
+    assert code == 0, err
+    summary = json.loads((tmp_path / 'out' / 'report.json').read_text())
+    assert summary['forecasts'] > 0
+    assert summary['input_problems'] == {'frame_id_empty': 358}
+
+
+def test_nothing_tracked_names_what_was_refused(walking50, tmp_path, capsys):
+    recording = tmp_path / 'far_away'
+    with bag.BagWriter(recording) as writer:   # a person 100 m from the sensor
+        for k, joints in enumerate(walking50):
+            ns = bag.START_NS + k * FRAME_NS
+            writer.write('/skeletons', ns, messages.pose_array(
+                messages.make_header('world', ns * 1e-9), joints + [100.0, 0.0, 0.0]))
+    code, err = run(capsys, 'analyze', recording, '--output', tmp_path / 'out')
+    assert code == 2 and 'nothing to forecast' in err
+    assert f'refused or repaired input: {len(walking50)} implausible_distance' in err
 
 
 def test_wrong_topic_or_type_names_what_the_bag_has(walking_bag, tmp_path, capsys):

@@ -80,6 +80,12 @@ def test_headers_that_cannot_be_believed_are_refused(head, refusal):
     assert pipe.counts[refusal.value] == 1
 
 
+def test_a_recordings_analysis_takes_input_without_a_frame_id_and_counts_it():
+    pipe = pipeline(require_frame_id=False)
+    result = pipe.ingest(observation(START, frame_id=''))
+    assert result.accepted and result.counted == {Refusal.FRAME_ID_EMPTY.value: 1}
+
+
 def test_implausible_joints_are_counted_per_person():
     pipe = pipeline()
     feed(pipe, START + np.arange(5) * DT, persons=(1, 2))

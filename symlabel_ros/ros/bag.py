@@ -291,7 +291,8 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
         fmt = next(f for f, cls in FORMATS.items() if MSG_TYPES[cls] == connection.msgtype)
         predictor = Predictor.load(model, device)
         pipeline = ForecastPipeline(PipelineSettings(predictor.history_frames,
-                                                     predict_every=stride),
+                                                     predict_every=stride,
+                                                     require_frame_id=False),
                                     predictor.label_names)
         tracked = track(decode(reader, connection, fmt), pipeline,
                         Progress(connection.msgcount, 'reading', 'messages'))
