@@ -18,7 +18,7 @@ ROS-free: a header is anything with ``frame_id`` and ``stamp.sec`` / ``stamp.nan
 from collections import Counter
 from dataclasses import dataclass, field
 import enum
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -58,25 +58,6 @@ class Refusal(str, enum.Enum):
     FRAME_ID_EMPTY = 'frame_id_empty'
     TIMELINE_RESET = 'timeline_reset'
     FORECAST_NOT_FINITE = 'forecast_not_finite'
-
-
-@dataclass
-class Settings:
-    """How persons are tracked and which input is believed (the node's parameters)."""
-
-    history_frames: int
-    max_gap: float = 0.25
-    track_timeout: float = 1.0
-    max_persons: int = 8
-    predict_every: int = 1
-    # s a stamp may jump from the stamps before it (a second message near the new time
-    # confirms a real jump: a restarted tracker, a looped bag) or lie ahead of the clock.
-    stamp_tolerance: float = 1.0
-    max_range: float = 50.0  # m from the frame's origin (the sensor) a joint may lie
-    # A live node's outputs without a frame_id cannot be placed (TF, RViz): it refuses
-    # such input. A recording's analysis measures motion against its own future, which
-    # needs no frame: it counts them and goes on.
-    require_frame_id: bool = True
 
 
 @dataclass
@@ -133,26 +114,28 @@ def label_line(person_id: int, label_names: Sequence[str], current: int,
 
 
 class ForecastPipeline:
-    """Per-person histories from messages, and forecasts as what to publish."""
+    """
+    Per-person histories from messages, and forecasts as what to publish.
 
-    def __init__(self, settings: Settings, label_names: Sequence[str]):
-        self.settings = settings
+    ``tracks`` holds the histories (its settings: the node's parameters). A message's
+    stamp may jump by ``stamp_tolerance`` s from the stamps before it (a second message
+    near the new time confirms a real jump: a restarted tracker, a looped bag) or lie
+    that far ahead of the receiver's clock. A live node's outputs without a frame_id
+    cannot be placed (TF, RViz): it refuses such input (``require_frame_id``); a
+    recording's analysis measures motion against its own future, which needs no frame:
+    it counts them and goes on.
+    """
+
+    def __init__(self, tracks: PersonTracks, label_names: Sequence[str],
+                 stamp_tolerance: float = 1.0, require_frame_id: bool = True):
+        self.tracks = tracks
         self.label_names = tuple(label_names)
-        self.tracks = PersonTracks(settings.history_frames, settings.max_gap,
-                                   settings.track_timeout, settings.max_persons,
-                                   settings.predict_every, settings.max_range)
+        self.stamp_tolerance = stamp_tolerance
+        self.require_frame_id = require_frame_id
         self.counts: Counter = Counter()
         self.header = None           # of the newest accepted message: outputs carry it
         self._timeline: Optional[float] = None   # stamp of the newest accepted message
         self._jump: Optional[float] = None       # a stamp off the timeline, unconfirmed
-
-    @property
-    def predict_every(self) -> int:
-        return self.tracks.predict_every
-
-    @predict_every.setter
-    def predict_every(self, value: int) -> None:
-        self.tracks.predict_every = int(value)
 
     # --- input ----------------------------------------------------------------------------
 
@@ -174,7 +157,7 @@ class ForecastPipeline:
             result.counted[Refusal.FRAME_ID_EMPTY.value] += 1
         stamp = stamp_seconds(header.stamp)
         if self._timeline is not None and abs(stamp - self._timeline) > \
-                self.settings.stamp_tolerance:   # a confirmed jump: the old time is gone
+                self.stamp_tolerance:   # a confirmed jump: the old time is gone
             result.counted[Refusal.TIMELINE_RESET.value] += 1
             result.vanished += self.tracks.drop_all()
         self._timeline, self._jump = stamp, None
@@ -192,7 +175,10 @@ class ForecastPipeline:
                     result.vanished.append(person_id)
         if result.accepted:
             self.header = header
-        result.vanished += self.expire(stamp, result.counted)
+        expired = self.tracks.expire(stamp)
+        if expired:
+            result.counted[Reason.EXPIRED.value] += len(expired)
+            result.vanished += expired
         result.nobody = not self.tracks.tracks
         return self._counted(result)
 
@@ -200,9 +186,9 @@ class ForecastPipeline:
         """Why a message's header cannot be believed, or None."""
         if not 0 <= header.stamp.nanosec < NANOSEC_PER_SEC:
             return Refusal.STAMP_INVALID
-        if not header.frame_id and self.settings.require_frame_id:
+        if not header.frame_id and self.require_frame_id:
             return Refusal.FRAME_ID_EMPTY
-        stamp, tolerance = stamp_seconds(header.stamp), self.settings.stamp_tolerance
+        stamp, tolerance = stamp_seconds(header.stamp), self.stamp_tolerance
         if clock and stamp - clock > tolerance:
             return Refusal.STAMP_AHEAD
         if self._timeline is None or abs(stamp - self._timeline) <= tolerance:
@@ -216,11 +202,11 @@ class ForecastPipeline:
         self.counts.update(result.counted)
         return result
 
-    def expire(self, now: float, counted: Optional[Counter] = None) -> List[int]:
+    def expire(self, now: float) -> List[int]:
         """Drop persons unseen for track_timeout before ``now`` (stamp time); their ids."""
         gone = self.tracks.expire(now)
         if gone:
-            (self.counts if counted is None else counted)[Reason.EXPIRED.value] += len(gone)
+            self.counts[Reason.EXPIRED.value] += len(gone)
         return gone
 
     def take_due(self) -> Tuple[object, Due]:
@@ -254,6 +240,5 @@ class ForecastPipeline:
                            ahead, forecast.labels, lines, horizon)
 
 
-def count_keys() -> Dict[str, int]:
-    """Every counter key of the pipeline, at zero (for diagnostics that list them all)."""
-    return dict.fromkeys([r.value for r in Reason] + [r.value for r in Refusal], 0)
+# Every counter key of the pipeline (for diagnostics that list them all).
+COUNT_KEYS = tuple(r.value for r in Reason) + tuple(r.value for r in Refusal)

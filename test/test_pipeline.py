@@ -7,11 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from symlabel_ros.pipeline import ForecastPipeline, label_line, Publication, Refusal, \
-    Settings
+from symlabel_ros.pipeline import ForecastPipeline, label_line, Publication, Refusal
 from symlabel_ros.predictor import Forecast
 from symlabel_ros.resample import DT
-from symlabel_ros.tracking import Reason
+from symlabel_ros.tracking import PersonTracks, Reason
 
 START = 1000.0
 LABELS = ('standing', 'walking', 'sitting down')
@@ -33,8 +32,10 @@ def observation(stamp: float, persons=(1,), **head):
                            bodies={p: body(stamp, 2.0 * p) for p in persons})
 
 
-def pipeline(history: int = 10, **settings) -> ForecastPipeline:
-    return ForecastPipeline(Settings(history, **settings), LABELS)
+def pipeline(history: int = 10, stamp_tolerance: float = 1.0, require_frame_id: bool = True,
+             **tracking) -> ForecastPipeline:
+    return ForecastPipeline(PersonTracks(history, **tracking), LABELS, stamp_tolerance,
+                            require_frame_id)
 
 
 def feed(pipe: ForecastPipeline, times, persons=(1,), clock=None):

@@ -33,8 +33,7 @@ from symlabel_ros.collision import GeometryError
 from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.evaluation.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
-from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal, \
-    Settings as PipelineSettings
+from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import DT
@@ -43,6 +42,7 @@ from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, o
                                      persons_refusal, read_messages,
                                      skeleton_connection, type_name)
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+from symlabel_ros.tracking import PersonTracks
 
 TYPESTORE = getattr(Stores, 'ROS2_KILTED', Stores.ROS2_JAZZY)
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
@@ -290,10 +290,9 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
         connection = skeleton_connection(reader, topic, fmt)
         fmt = next(f for f, cls in FORMATS.items() if MSG_TYPES[cls] == connection.msgtype)
         predictor = Predictor.load(model, device)
-        pipeline = ForecastPipeline(PipelineSettings(predictor.history_frames,
-                                                     predict_every=stride,
-                                                     require_frame_id=False),
-                                    predictor.label_names)
+        pipeline = ForecastPipeline(
+            PersonTracks(predictor.history_frames, predict_every=stride),
+            predictor.label_names, require_frame_id=False)
         tracked = track(decode(reader, connection, fmt), pipeline,
                         Progress(connection.msgcount, 'reading', 'messages'))
     finally:

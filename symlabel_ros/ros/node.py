@@ -34,14 +34,14 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from symlabel_ros.pipeline import count_keys, ForecastPipeline, horizon_frames, \
-    HORIZON_RANGE_S, horizon_refusal, Refusal, Settings, stamp_seconds
+from symlabel_ros.pipeline import COUNT_KEYS, ForecastPipeline, horizon_frames, \
+    HORIZON_RANGE_S, horizon_refusal, Refusal, stamp_seconds
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
-from symlabel_ros.tracking import Reason
+from symlabel_ros.tracking import PersonTracks, Reason
 
 INPUT_FORMATS = ('k4a_markers', 'pose_array')
 # Sensor-data QoS (best effort, volatile), but deep enough to hold a second of 60 Hz
@@ -55,7 +55,7 @@ LATENCY_WINDOW = 200
 SKIPPED = 'skipped_forecasts'
 DROPPED = 'inputs_dropped'
 RESTARTS = 'inference_restarts'
-COUNTERS = tuple(count_keys()) + (
+COUNTERS = COUNT_KEYS + (
     messages.BAD_MARKER_ID, messages.WRONG_JOINT_COUNT, messages.MALFORMED_MESSAGE, SKIPPED,
     DROPPED, RESTARTS)
 # Counters that are routine (occluded joints, persons leaving), not a sign of trouble.
@@ -137,14 +137,14 @@ class SymlabelNode(Node):
         # The first forecast initialises torch (slow); do it before input arrives.
         self._predictor.forecast(np.zeros((1, self._predictor.history_frames, NUM_JOINTS, 3)), 1)
         self._lock = threading.Lock()
-        self._pipeline = ForecastPipeline(Settings(
-            self._predictor.history_frames, self._param('max_gap'),
-            self._param('track_timeout'), self._param('max_persons'),
-            self._param('predict_every'), self._param('stamp_tolerance'),
-            self._param('max_range')), self._predictor.label_names)
+        tracks = PersonTracks(self._predictor.history_frames, self._param('max_gap'),
+                              self._param('track_timeout'), self._param('max_persons'),
+                              self._param('predict_every'), self._param('max_range'))
+        self._pipeline = ForecastPipeline(tracks, self._predictor.label_names,
+                                          self._param('stamp_tolerance'))
         self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
         self._publish_markers = self._param('publish_markers')
-        refusal = horizon_refusal(self._horizon, self._pipeline.predict_every)
+        refusal = horizon_refusal(self._horizon, self._pipeline.tracks.predict_every)
         if refusal:
             raise StartupError(refusal)
         self._reported = Counter(dict.fromkeys(COUNTERS, 0))
@@ -236,8 +236,9 @@ class SymlabelNode(Node):
     def _check_parameters(self, parameters) -> SetParametersResult:
         """Accept or refuse a change as a whole (ranges are the descriptors' job)."""
         changes = {p.name: p.value for p in parameters}
+        tracks = self._pipeline.tracks
         refusal = horizon_refusal(changes.get('horizon', self._horizon),
-                                  changes.get('predict_every', self._pipeline.predict_every))
+                                  changes.get('predict_every', tracks.predict_every))
         return SetParametersResult(successful=not refusal, reason=refusal)
 
     def _apply_parameters(self, parameters):
@@ -247,8 +248,8 @@ class SymlabelNode(Node):
             self._horizon = changes.get('horizon', self._horizon)
             self._warmup = changes.get('warmup', self._warmup)
             self._publish_markers = changes.get('publish_markers', self._publish_markers)
-            self._pipeline.predict_every = changes.get('predict_every',
-                                                       self._pipeline.predict_every)
+            self._pipeline.tracks.predict_every = changes.get(
+                'predict_every', self._pipeline.tracks.predict_every)
         if changes.get('publish_markers') is False:
             self._outputs['markers'].publish(markers.delete_all(self._header()))
 
