@@ -113,6 +113,21 @@ def label_accuracy(predicted: np.ndarray, truth: np.ndarray) -> float:
     return float(np.mean(predicted[known] == truth[known]))
 
 
+def label_forecast_scores(predicted: np.ndarray, current: np.ndarray, truth: np.ndarray,
+                          truth_now: np.ndarray, rate_hz: float) -> dict:
+    """
+    Score forecast labels [N, H] against the true ones beside repeating ``current`` [N].
+
+    ``current`` is the method's label of the last observed frame, ``truth_now`` the true
+    one. Returns the frame accuracy of the forecast and of repeating the current label
+    (``label_accuracy``: unknown truth left out) and the changes (``label_transitions``).
+    """
+    repeated = np.repeat(np.asarray(current)[:, None], np.shape(truth)[1], axis=1)
+    return {'accuracy': label_accuracy(predicted, truth),
+            'repeat_last_accuracy': label_accuracy(repeated, truth),
+            **label_transitions(predicted, current, truth, truth_now, rate_hz)}
+
+
 def bone_length_error(prediction: np.ndarray, observed: np.ndarray) -> np.ndarray:
     """
     Mean relative bone-length error [N, F] of forecasts [N, F, 17, 3].

@@ -22,8 +22,7 @@ from matplotlib.patches import Rectangle
 import numpy as np
 
 from symlabel_ros.figures import draw_side_view
-from symlabel_ros.metrics import horizon_index, HORIZONS_MS, label_accuracy, \
-    label_transitions, mpjpe
+from symlabel_ros.metrics import horizon_index, HORIZONS_MS, label_forecast_scores, mpjpe
 from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
@@ -139,14 +138,10 @@ class LabelForecasts:
         predicted = np.stack([r[3][offsets] for r in self.rows])
         truth = np.array([[self.current.get((key, frame + 1 + k), -1) for k in offsets]
                           for key, frame, _, _ in self.rows])
-        complete = (truth >= 0).all(1)
-        repeated = np.repeat(now[:, None], len(offsets), axis=1)
-        return {
-            'forecasts_scored': int(complete.sum()),
-            'accuracy': _rounded(label_accuracy(predicted, truth)),
-            'repeat_last_accuracy': _rounded(label_accuracy(repeated, truth)),
-            **label_transitions(predicted, now, truth, now, RATE_HZ / stride),
-        }
+        scores = label_forecast_scores(predicted, now, truth, now, RATE_HZ / stride)
+        return {'forecasts_scored': int((truth >= 0).all(1).sum()), **scores,
+                'accuracy': _rounded(scores['accuracy']),
+                'repeat_last_accuracy': _rounded(scores['repeat_last_accuracy'])}
 
 
 def _rounded(value: float) -> Optional[float]:

@@ -27,7 +27,7 @@ import torch
 
 from symlabel_ros import augment, dataset, labels as label_schemes, skeleton
 from symlabel_ros.body import forecast_to_world, PersonFrame
-from symlabel_ros.metrics import label_transitions
+from symlabel_ros.metrics import label_forecast_scores, mpjpe
 from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
 from symlabel_ros.predictor import Predictor, save_model
 from symlabel_ros.resample import RATE_HZ, resample
@@ -326,21 +326,21 @@ def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
     pred, observed_logits, future_logits = net.forecast(poses, cfg.future, cfg.warmup)
     world = forecast_to_world(frame, observed, local, pred.numpy().astype(float).reshape(
         len(joints), cfg.future, 17, 3))
-    error = np.linalg.norm(world - joints[:, cfg.history:], axis=-1).mean(-1) * 1000
+    error = mpjpe(world, joints[:, cfg.history:]) * 1000
     net.train()
     seen = observed_logits.argmax(-1).numpy()
     ahead = future_logits.argmax(-1).numpy()
     true_seen, true_ahead = truth[:, :cfg.history], truth[:, cfg.history:]
-    changes = label_transitions(ahead, seen[:, -1], true_ahead, true_seen[:, -1], RATE_HZ)
+    scores = label_forecast_scores(ahead, seen[:, -1], true_ahead, true_seen[:, -1], RATE_HZ)
     return {
         'mpjpe_1s_mm': float(error[:, -1].mean()),
         'mpjpe_mean_mm': float(error.mean()),
         'f_L_accuracy': float((seen == true_seen).mean()),
         'f_F_accuracy_1s': float((ahead[:, -1] == truth[:, -1]).mean()),
-        'f_F_accuracy': float((ahead == true_ahead).mean()),
-        'repeat_last_accuracy': float((seen[:, -1:] == true_ahead).mean()),
-        'transition_recall': _number(changes['recall']),
-        'transition_precision': _number(changes['precision']),
+        'f_F_accuracy': scores['accuracy'],
+        'repeat_last_accuracy': scores['repeat_last_accuracy'],
+        'transition_recall': _number(scores['recall']),
+        'transition_precision': _number(scores['precision']),
     }
 
 

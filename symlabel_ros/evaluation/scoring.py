@@ -114,15 +114,14 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
                           for w in test_set.windows])
     true_ahead = np.stack([truth_labels[w.sequence][w.start + t:w.start + t + ahead]
                            for w in test_set.windows])
-    forecast = outputs['labels'][:, :ahead]
     # "Nothing changes": f_L's label of the last observed frame, repeated.
-    repeated = np.repeat(seen[:, -1:], ahead, axis=1)
+    scores = metrics.label_forecast_scores(outputs['labels'][:, :ahead], seen[:, -1],
+                                           true_ahead, true_seen[:, -1], RATE_HZ)
     return {
         'observed_accuracy': round(metrics.label_accuracy(seen, true_seen), 4),
-        'forecast_accuracy_1s': round(metrics.label_accuracy(forecast, true_ahead), 4),
-        'repeat_last_accuracy_1s': round(metrics.label_accuracy(repeated, true_ahead), 4),
-        'transitions_1s': metrics.label_transitions(forecast, seen[:, -1], true_ahead,
-                                                    true_seen[:, -1], RATE_HZ),
+        'forecast_accuracy_1s': round(scores.pop('accuracy'), 4),
+        'repeat_last_accuracy_1s': round(scores.pop('repeat_last_accuracy'), 4),
+        'transitions_1s': scores,
     }
 
 
