@@ -51,9 +51,9 @@ def markdown(results: Dict) -> str:
     if section:
         rows = section['rows']
         out += ['## Predictor: milliseconds per forecast, median / p99', '',
-                "'after': the shipped path, the numpy engine (`inference.NumpyNet`) with "
-                "its GRU loops compiled (`gru_loops.c`); 'numpy': the same engine with "
-                'the loops in numpy (the shipped path before the compiled loops); '
+                "'after': the shipped path, the numpy engine (`engines.numpy_net.NumpyNet`) "
+                "with its GRU loops compiled (`engines/gru_loops.c`); 'numpy': the same "
+                'engine with the loops in numpy (the shipped path before the compiled loops); '
                 "'torch': `SymLabelNet.forecast` (torch.gru_cell loops, the engine of "
                 "GPUs and of training's validation); 'before': "
                 '`reference.reference_forecast`, the eager path it all started from (same '

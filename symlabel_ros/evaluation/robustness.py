@@ -19,10 +19,9 @@ from typing import Callable, Dict, Optional, Sequence
 import numpy as np
 
 from symlabel_ros import augment, body, mocap
-from symlabel_ros.skeleton import BONES
+from symlabel_ros.skeleton import bone_lengths, BONES
 
 SEED = 0
-H36M_NOTE = 'Human3.6M S1 bone lengths (../data/h36m_format/skeleton.json)'
 
 
 @dataclass(frozen=True)
@@ -86,7 +85,7 @@ def h36m_bones(skeleton_json) -> np.ndarray:
     """Return the canonical bone lengths [16] (m) of the Human3.6M S1 body."""
     tree = mocap.h36m_tree(skeleton_json)
     rest = mocap.forward_kinematics(np.zeros((1, tree.columns)), tree)
-    return body.bone_vectors(mocap.tree_to_canonical(rest, tree))[1][0]
+    return bone_lengths(mocap.tree_to_canonical(rest, tree))[0]
 
 
 def _placement(sigma_m: float):

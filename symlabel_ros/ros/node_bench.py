@@ -31,10 +31,16 @@ from visualization_msgs.msg import MarkerArray
 from symlabel_ros.bench import proc
 from symlabel_ros.bench.motion import Crowd
 from symlabel_ros.bench.timing import percentiles
+from symlabel_ros.pipeline import horizon_frames
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.node_process import Listener, NodeProcess, OUTPUTS, START_TIMEOUT
+from symlabel_ros.skeleton import NUM_JOINTS
 
 TOPIC = '/symlabel_bench/skeletons'
+# What the node runs with (beside the caller's parameters); HORIZON_S sets each person's
+# points in a forecast cloud: the current pose and the forecast frames, 17 joints each.
+BASE_PARAMETERS = {'input_format': 'k4a_markers', 'horizon': 1.0}
+POINTS_PER_PERSON = NUM_JOINTS * (horizon_frames(BASE_PARAMETERS['horizon']) + 1)
 FRAME_ID = 'depth_camera_link'
 WARMUP_S = 3.0   # 1 s fills the history, the rest warms the forecasts up
 SETTLE_S = 2.5   # after a row: late forecasts, the next diagnostics, persons expired
@@ -153,7 +159,7 @@ class Recorder:
     def start(self, parameters: Dict, domain_id: int, env: Optional[Dict] = None,
               log=print) -> NodeProcess:
         """Start the node on the benchmark's input topic and wait until it hears us."""
-        node = NodeProcess(domain_id, dict({'input_format': 'k4a_markers'}, **parameters),
+        node = NodeProcess(domain_id, dict(BASE_PARAMETERS, **parameters),
                            input_topic=TOPIC, env=env)
         try:
             self.listener.wait_for_node(node, START_TIMEOUT, settle=1.0)
@@ -271,8 +277,8 @@ def _row(recorder: Recorder, node: NodeProcess, crowd: Crowd, rate: float,
            'inputs_published': inputs, 'forecast_messages': len(measured),
            'forecasts_per_s': round(len(measured) / span, 2),
            'inputs_forecast_share': round(len(measured) / max(inputs, 1), 4),
-           # 17 joints of the current pose and of 50 forecast frames (1 s) a person
-           'person_forecasts_per_s': round(sum(c[3] for c in measured) / (17 * 51) / span, 2),
+           'person_forecasts_per_s': round(sum(c[3] for c in measured) / POINTS_PER_PERSON
+                                           / span, 2),
            'output_messages_per_s': {
                name: round((counts[name] - mark['counts'][name]) / span, 2)
                for name in counts},
@@ -398,8 +404,7 @@ def soak(crowd: Crowd, seconds: float, rate: float, domain_id: int,
                            'churn_every_s': crowd.churn_every, 'sample_every_s': sample_every,
                            'track_timeout_s': track_timeout,
                            'present_slack_s': PRESENT_SLACK_S,
-                           'parameters': dict({'input_format': 'k4a_markers'},
-                                              **(parameters or {}))},
+                           'parameters': dict(BASE_PARAMETERS, **(parameters or {}))},
                 'ids_published': len(first_seen), 'inputs_published': total,
                 'clouds_received': len(recorder.clouds),
                 'latency_to_receipt': _latencies(recorder.clouds).get('latency_to_receipt'),

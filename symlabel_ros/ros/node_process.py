@@ -7,7 +7,7 @@ One helper for everything that runs the real node from outside and watches its t
 ``symlabel_bench`` (its node rows and the soak, ``ros/node_bench.py``), ``symlabel_demo``
 and the node tests (``test/ros_helpers.py`` adds their assertions and motion).
 
-- ``NodeProcess`` starts ``python -m symlabel_ros.ros.node`` with parameters (after a
+- ``NodeProcess`` starts ``python -m symlabel_ros.ros.node_main`` with parameters (after a
   parameter file, if given) on a DDS domain of this host only, its output in a log file,
   and stops it as Ctrl-C under ros2 launch does.
 - ``Listener`` is a node in an rclpy context of its own on that domain: it publishes the
