@@ -464,6 +464,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
     print(f'{len(sampler.clips)} training clips, {sum(sampler.counts)} windows, '
           f'{len(val_joints)} validation windows, labels {scheme.label_names}'
           + (f'; stage {cfg.stage} from {cfg.init}' if base else ''), flush=True)
+    params = trainable(net, cfg)   # once: it also freezes what the stage does not train
     while epoch < cfg.epochs:
         if epoch == cfg.adam_epochs:
             optimizer = make_optimizer(net, cfg, epoch)
@@ -473,7 +474,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
             loss, parts = training_loss(net, *sampler.batch(), cfg)
             optimizer.zero_grad()
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(trainable(net, cfg), 1.0)
+            torch.nn.utils.clip_grad_norm_(params, 1.0)
             optimizer.step()
             if average:
                 average.update(net)

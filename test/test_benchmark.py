@@ -131,7 +131,7 @@ def test_benchmark_node_rows_with_every_output_subscribed(data_or_none, tmp_path
     for key in ('forecasts_per_s', 'node_cpu_percent', 'node_rss_mb', 'latency_to_receipt',
                 'latency_to_publication', 'skipped_forecasts', 'forecast_age_median_ms',
                 'inference_restarts'):
-        assert key in run, run
+        assert run.get(key) is not None, (key, run)  # None: the node did not report it
     # Every output subscribed: the node builds the ones it builds only for a subscriber.
     rates = run['output_messages_per_s']
     assert rates['trajectory'] > 0 and rates['markers'] > 0 and rates['labels'] > 0, rates

@@ -241,12 +241,15 @@ def test_forecaster_loss_options(cmu_root):
     # The change loss: a window changes when some step leaves the last label.
     cfg.transition_weight, cfg.change_bce_weight = 1.0, 1.0
     last = ids[:, cfg.history - 1]
-    stay = logits.softmax(-1).gather(-1, last[:, None, None].expand(-1, 70, 1))[..., 0]
-    bce = torch.nn.functional.binary_cross_entropy((1 - stay).amax(1), changes.float())
-    torch.testing.assert_close(training.change_loss(logits, last, changes), bce)
-    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg), plain + bce)
+    torch.testing.assert_close(training.forecaster_loss(net, inputs, ids, cfg),
+                               plain + training.change_loss(logits, last, changes))
     certain = torch.full_like(logits, -30.0)
     certain.scatter_(-1, ids[:, cfg.history:, None], 30.0)  # the truth, sure of itself
     assert training.change_loss(certain, last, changes) < 1e-4
+    assert changes.any() and not changes.all()
+    repeating = torch.full_like(logits, -30.0)   # sure that nothing changes
+    repeating.scatter_(-1, last[:, None, None].expand(-1, logits.shape[1], 1), 30.0)
+    assert training.change_loss(repeating, last, changes) > 1.0  # the changes it missed
+    assert training.change_loss(repeating[~changes], last[~changes], changes[~changes]) < 1e-4
     with pytest.raises(SystemExit, match='needs --init'):
         training.TrainConfig(stage='label_forecaster').check()
