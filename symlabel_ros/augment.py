@@ -147,10 +147,7 @@ def augment_windows(windows: np.ndarray, observed: int, cfg, rng: np.random.Gene
     factors = 1.0 + rng.uniform(-cfg.bone_scale, cfg.bone_scale, (n, len(BONES)))
     windows = scale_bones(windows, factors)
     if cfg.joint_offset_m > 0:
-        offsets = np.zeros((n, 17, 3))
-        offsets[:, PLACED_JOINTS] = rng.normal(size=(n, len(PLACED_JOINTS), 3)) \
-            * cfg.joint_offset_m
-        windows = offset_joints(windows, offsets)
+        windows = misplace(windows, cfg.joint_offset_m, rng)
     low, high = cfg.body_scale_range
     windows = scale_body(windows, rng.uniform(low, high, n), about)
     if cfg.tilt_max_deg > 0:
@@ -163,6 +160,19 @@ def noisy_history(windows: np.ndarray, observed: int, cfg,
     """Tracker jitter on the observed frames of a share of the windows (the input only)."""
     sigma = np.where(rng.random(len(windows)) < cfg.jitter_share,
                      rng.uniform(0, cfg.jitter_max_m, len(windows)), 0.0)
+    return jitter_observed(windows, observed, sigma, rng)
+
+
+def jitter_observed(windows: np.ndarray, observed: int, sigma_m,
+                    rng: np.random.Generator) -> np.ndarray:
+    """Tracker jitter (``sigma_m``: scalar or one per window) on the first observed frames."""
     out = windows.copy()
-    out[:, :observed] = jitter(windows[:, :observed], sigma, rng)
+    out[:, :observed] = jitter(windows[:, :observed], sigma_m, rng)
     return out
+
+
+def misplace(windows: np.ndarray, sigma_m: float, rng: np.random.Generator) -> np.ndarray:
+    """Move the PLACED_JOINTS of each window as another tracker or rig places them."""
+    offsets = np.zeros((len(windows), 17, 3))
+    offsets[:, PLACED_JOINTS] = rng.normal(size=(len(windows), len(PLACED_JOINTS), 3)) * sigma_m
+    return offset_joints(windows, offsets)

@@ -22,11 +22,10 @@ from threadpoolctl import threadpool_limits
 import torch
 
 from symlabel_ros.bench.proc import rss_mb
-from symlabel_ros.labels import LabelScheme
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor, save_model
 from symlabel_ros.progress import Progress
-from symlabel_ros.reference import (HISTORY_FRAMES, numpy_loops_predictor, random_net,
-                                    reference_predictor, torch_predictor, WARMUP)
+from symlabel_ros.reference import numpy_loops_predictor, random_predictor, \
+    reference_predictor, torch_predictor
 from symlabel_ros.resample import RATE_HZ
 
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
@@ -58,13 +57,11 @@ def find_row(rows, **keys):
 
 def _random_predictor(template: Optional[Predictor], sizes: Dict, seed: int = 0):
     """Make a Predictor of random weights and load it from a file (load time too)."""
-    scheme = template.label_scheme if template else LabelScheme.create('kinematic')
-    net = random_net(sizes, scheme, seed=seed)
-    history = template.history_frames if template else HISTORY_FRAMES
-    warmup = template.default_warmup if template else WARMUP
+    random = random_predictor(sizes, seed=seed, template=template)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / 'random.pt'
-        save_model(path, net, scheme, history, warmup, {'note': 'random weights'})
+        save_model(path, random.net, random.label_scheme, random.history_frames,
+                   random.default_warmup, {'note': 'random weights'})
         return _timed_load(path)
 
 

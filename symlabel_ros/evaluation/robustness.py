@@ -90,18 +90,13 @@ def h36m_bones(skeleton_json) -> np.ndarray:
 
 def _placement(sigma_m: float):
     def apply(windows, observed, rng):
-        offsets = np.zeros((len(windows), 17, 3))
-        offsets[:, augment.PLACED_JOINTS] = rng.normal(
-            size=(len(windows), len(augment.PLACED_JOINTS), 3)) * sigma_m
-        return augment.offset_joints(windows, offsets)
+        return augment.misplace(windows, sigma_m, rng)
     return apply
 
 
 def _jitter(sigma_m: float):
     def apply(windows, observed, rng):
-        out = windows.copy()
-        out[:, :observed] = augment.jitter(windows[:, :observed], sigma_m, rng)
-        return out
+        return augment.jitter_observed(windows, observed, sigma_m, rng)
     return apply
 
 
