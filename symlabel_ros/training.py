@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from symlabel_ros import augment, dataset, labels as label_schemes, skeleton
-from symlabel_ros.body import forecast_to_world, PersonFrame
+from symlabel_ros.body import PersonFrame
 from symlabel_ros.metrics import label_forecast_scores, mpjpe
 from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
 from symlabel_ros.predictor import Predictor, save_model
@@ -310,26 +310,23 @@ def validation_windows(sequences, scheme, cfg: TrainConfig):
 
 
 @torch.no_grad()
-def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray,
-             cfg: TrainConfig) -> dict:
+def validate(net: SymLabelNet, joints: np.ndarray, truth: np.ndarray, cfg: TrainConfig,
+             scheme) -> dict:
     """
     End-to-end MPJPE (mm, world frame) at 1 s and over all frames, label scores.
 
-    f_F's frame accuracy at 1 s and over the whole future beside repeating f_L's last
-    label, and the recall and precision of the label changes it announces
-    (``metrics.label_transitions``; NaN where there are none).
+    The forecast is the Predictor's (torch engine), as the node's would be. f_F's frame
+    accuracy at 1 s and over the whole future beside repeating f_L's last label, and the
+    recall and precision of the label changes it announces (``metrics.label_transitions``;
+    NaN where there are none).
     """
-    net.eval()
-    observed = joints[:, :cfg.history]
-    frame, local = PersonFrame.observe(observed)
-    poses = torch.from_numpy(local.reshape(len(joints), cfg.history, -1).astype(np.float32))
-    pred, observed_logits, future_logits = net.forecast(poses, cfg.future, cfg.warmup)
-    world = forecast_to_world(frame, observed, local, pred.numpy().astype(float).reshape(
-        len(joints), cfg.future, 17, 3))
-    error = mpjpe(world, joints[:, cfg.history:]) * 1000
+    meta = {'history_frames': cfg.history, 'default_warmup': cfg.warmup,
+            'label_names': scheme.label_names, 'label_scheme': scheme.state_dict()}
+    forecast = Predictor(net, meta, engine='torch').forecast(joints[:, :cfg.history],
+                                                             cfg.future, cfg.warmup)
+    error = mpjpe(forecast.poses, joints[:, cfg.history:]) * 1000
     net.train()
-    seen = observed_logits.argmax(-1).numpy()
-    ahead = future_logits.argmax(-1).numpy()
+    seen, ahead = forecast.observed_labels, forecast.labels
     true_seen, true_ahead = truth[:, :cfg.history], truth[:, cfg.history:]
     scores = label_forecast_scores(ahead, seen[:, -1], true_ahead, true_seen[:, -1], RATE_HZ)
     return {
@@ -482,9 +479,9 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
                 sums[k] = sums.get(k, 0.0) + v / cfg.steps_per_epoch
         epoch += 1
         kept = average.network(net) if average else net
-        metrics = validate(kept, val_joints, val_labels, cfg)
+        metrics = validate(kept, val_joints, val_labels, cfg, scheme)
         # The last step's weights too, to see what the average is worth.
-        last_step = validate(net, val_joints, val_labels, cfg) if average else {}
+        last_step = validate(net, val_joints, val_labels, cfg, scheme) if average else {}
         history.append({'epoch': epoch, **sums, **metrics,
                         **{f'last_step_{k}': v for k, v in last_step.items()},
                         'seconds': time.time() - epoch_start})
