@@ -24,11 +24,11 @@ from typing import Dict, List
 from symlabel_ros import dataset
 from symlabel_ros.bench import accuracy, motion, proc, report, timing
 from symlabel_ros.progress import Progress
-from symlabel_ros.resample import RATE_HZ
 
 # Not results/: that is the tracked report, which make bench rewrites on purpose.
 OUTPUT = Path('bench_output')
 SECTIONS = ('predictor', 'guard', 'node', 'accuracy')
+MOTION_FRAMES = 400   # of walking for the predictor and guard sections: any model's history
 
 
 def _numbers(text: str, kind=int) -> List:
@@ -165,8 +165,10 @@ def main(argv=None) -> int:
                          'zero or more')
         return _soak(args, max(persons), parameters)
     results: Dict = {'note': args.note, 'sections': sections}
-    frames = max(int((3.0 + args.seconds) * RATE_HZ) + 100, 400)
-    walk = motion.walking_motion(args.data, frames, max(persons))
+    # The predictor reads a model's history from it, the guard 51 frames (the node
+    # section streams its own crowd).
+    walk = (motion.walking_motion(args.data, MOTION_FRAMES, max(persons))
+            if {'predictor', 'guard'} & set(sections) else None)
     if 'predictor' in sections:
         models = timing.benchmark_models(_numbers(args.models, str), args.model)
         results['predictor'] = timing.predictor_section(
