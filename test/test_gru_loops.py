@@ -4,8 +4,9 @@
 The compiled GRU loops compute what the numpy engine's loops compute.
 
 Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
-persons (the kernel works in blocks of 2 persons and 32 or 8 columns, so these sizes reach
-every remainder) and widths that are not multiples of the blocks. The whole forecast of
+persons (the kernel works in groups of 4, 2 and 1 persons and blocks of 24, 32 or 8
+columns, so these sizes reach every remainder) and widths that are not multiples of the
+blocks. The whole forecast of
 both loop kinds is compared in test_reference. Tolerances follow from float32 arithmetic
 (float32.py): a step's sums run over every input and hidden unit, so a chain of n steps
 rounds n * (inputs + hidden) times; GRU states are at most 1 in magnitude.
@@ -20,7 +21,7 @@ from symlabel_ros.engines import gru_loops
 from symlabel_ros.engines.numpy_net import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
 from symlabel_ros.network import NetConfig, SymLabelNet
 
-BATCHES = [1, 2, 3, 4, 5, 8, 9]
+BATCHES = [1, 2, 3, 4, 5, 6, 7, 8, 9]
 
 
 def test_setup_built_the_library():
