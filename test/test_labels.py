@@ -8,7 +8,7 @@ import pytest
 from symlabel_ros import labels as lb
 from symlabel_ros.dataset import Sequence50
 from symlabel_ros.labels import clusters, kinematic
-from symlabel_ros.skeleton import JOINT_INDEX as J
+from symlabel_ros.skeleton import JOINT_INDEX as J, mirror
 
 NAMES = lb.KINEMATIC_LABELS
 SHIN, THIGH, ANKLE_Z = 0.42, 0.42, 0.08
@@ -147,6 +147,49 @@ def test_deterministic_on_10000_frames(by_folder):
     first = lb.kinematic_labels(joints)
     assert first.shape == (10000,) and first.dtype.kind == 'i'
     np.testing.assert_array_equal(lb.kinematic_labels(joints), first)
+
+
+GAIT = lb.GAIT_LABELS
+
+
+def _gait_split(labels):
+    """Gait label ids -> (frames with the left / right foot ahead, of walking or running)."""
+    names = np.array(GAIT)[labels]
+    return (np.char.endswith(names, 'left foot ahead'),
+            np.char.endswith(names, 'right foot ahead'))
+
+
+def test_gait_labels_alternate_with_the_steps_of_real_walking(by_folder):
+    for seq in by_folder['walking'] + by_folder['running']:
+        gait = lb.gait_labels(seq.joints)
+        left, right = _gait_split(gait)
+        assert 0.25 <= left.sum() / max(left.sum() + right.sum(), 1) <= 0.75, seq.name
+        starts, ends = kinematic._segments(gait)
+        steps = (left | right)[starts]
+        steps[[0, -1]] = False  # whole steps only (the clip cuts the first and the last)
+        # a step lasts 0.3-0.8 s walking, 0.2-0.5 s running (CMU's speeds)
+        assert 10 <= np.median((ends - starts)[steps]) <= 40, seq.name
+        # the foot that the label names is ahead along the heading (but near the swap,
+        # where short segments joined their neighbours)
+        inside = np.repeat(steps, ends - starts)
+        ahead = kinematic.kinematic_features(seq.joints)['left_ahead']
+        named_foot_ahead = np.where(left, ahead > 0, ahead < 0)
+        assert np.mean(named_foot_ahead[inside]) >= 0.9, seq.name
+
+
+def test_gait_labels_are_the_kinematic_labels_with_the_foot_ahead(by_folder):
+    for seq in by_folder['jumping'] + by_folder['walking'] + by_folder['soccer']:
+        gait = np.array(GAIT)[lb.gait_labels(seq.joints)]
+        coarse = np.array(NAMES)[lb.kinematic_labels(seq.joints)]
+        base = np.array([name.split(',')[0] for name in gait])
+        np.testing.assert_array_equal(base, coarse)
+
+
+def test_mirrored_motion_swaps_the_foot_ahead(by_folder):
+    for seq in by_folder['walking']:
+        left, right = _gait_split(lb.gait_labels(seq.joints))
+        mirrored_left, mirrored_right = _gait_split(lb.gait_labels(mirror(seq.joints)))
+        assert np.mean(mirrored_right[left]) >= 0.95 and np.mean(mirrored_left[right]) >= 0.95
 
 
 def test_synthetic_sitting_down_then_sitting_and_standing_up():
@@ -307,3 +350,12 @@ def test_label_report(by_folder):
     shares = lb.label_shares(seqs)
     assert set(shares) == {'running', 'walking'}
     assert abs(shares['walking'][1].sum() - 1.0) < 1e-9
+
+
+def test_gait_labels_spread_the_test_split_over_at_least_four_labels(cmu_root, capsys):
+    # Issue 13: labels that are nearly always one value carry nothing; 'walking' alone
+    # was 60 % of the test frames.
+    assert lb.main(['--data', str(cmu_root), '--split', 'test', '--scheme', 'gait']) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    assert int(last.split()[0]) >= 4, last
+    assert 'walking, left foot ahead' in last and 'walking, right foot ahead' in last

@@ -7,6 +7,7 @@ Three sources of the paper's symbolic labels, all as per-frame int ids at 50 Hz:
 
 - ``kinematic_labels``: readable fine-grained labels (standing, walking, sitting
   down, ...) derived from the canonical skeleton alone by documented rules;
+  ``gait_labels`` adds the gait phase (the foot ahead) to walking and running;
 - ``ClusterLabeler``: the paper's unsupervised labels (pose + next 10 poses in the model
   frame, PCA to 32 dimensions, k-means);
 - ``action_labels`` / ``h36m_frame_labels``: per-file action names and the authors'
@@ -14,21 +15,22 @@ Three sources of the paper's symbolic labels, all as per-frame int ids at 50 Hz:
 
 ``LabelScheme`` wraps each source behind one interface (name, label names, ``label``,
 state to save and restore) so that training picks a scheme by name and the predictor
-stores it in the model file. ``python -m symlabel_ros.labels --data DIR --split train``
-prints the share of each kinematic label per action folder.
+stores it in the model file. ``python -m symlabel_ros.labels --data DIR --split train
+[--scheme gait]`` prints the share of each label per action folder and over the split.
 By job: ``kinematic``, ``clusters``, ``annotations``, ``scheme``, ``report``.
 """
 
 from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H36M_LABELS11
 from symlabel_ros.labels.clusters import ClusterLabeler
-from symlabel_ros.labels.kinematic import kinematic_features, KINEMATIC_INDEX, \
-    KINEMATIC_LABELS, kinematic_labels, merge_short_segments, mode_filter
+from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, kinematic_features, \
+    KINEMATIC_INDEX, KINEMATIC_LABELS, kinematic_labels, merge_short_segments, mode_filter
 from symlabel_ros.labels.report import label_report, label_shares, load_by_folder, main
 from symlabel_ros.labels.scheme import LabelScheme, SCHEMES
 
 __all__ = [
-    'action_labels', 'ClusterLabeler', 'h36m_frame_labels', 'H36M_LABELS11',
-    'KINEMATIC_INDEX', 'KINEMATIC_LABELS', 'kinematic_features', 'kinematic_labels',
+    'action_labels', 'ClusterLabeler', 'gait_labels', 'GAIT_LABELS', 'h36m_frame_labels',
+    'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS', 'kinematic_features',
+    'kinematic_labels',
     'label_report', 'label_shares', 'LabelScheme', 'load_by_folder', 'main',
     'merge_short_segments', 'mode_filter', 'SCHEMES',
 ]

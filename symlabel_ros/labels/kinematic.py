@@ -15,6 +15,17 @@ KINEMATIC_LABELS = (
     'kneeling', 'sitting', 'sitting down', 'standing up', 'turning', 'gesturing',
 )
 KINEMATIC_INDEX = {name: i for i, name in enumerate(KINEMATIC_LABELS)}
+# The kinematic labels with the gait phase: walking and running split by the foot ahead
+# (along the heading), which swaps every step. A label that says when the legs move
+# next, where 'walking' alone says nothing of the next half second.
+GAITS = ('walking', 'running')
+FEET = ('left foot ahead', 'right foot ahead')
+GAIT_LABELS = tuple(label for name in KINEMATIC_LABELS
+                    for label in ([f'{name}, {foot}' for foot in FEET] if name in GAITS
+                                  else [name]))
+# Each kinematic label's id among the gait labels (walking and running: the left foot's).
+_GAIT_ID = np.array([GAIT_LABELS.index(f'{name}, {FEET[0]}' if name in GAITS else name)
+                     for name in KINEMATIC_LABELS])
 
 _J = JOINT_INDEX
 _PELVIS, _THORAX = _J['pelvis'], _J['thorax']
@@ -62,6 +73,7 @@ THRESHOLDS = {
     'gesture_raise': 0.1,         # L, a wrist this far above its shoulder: gesturing
     'mode_window_s': 0.3,         # final mode filter (15 frames)
     'min_segment_s': 0.2,         # segments shorter than this join a neighbour
+    'feet_smooth_s': 0.1,         # moving average of which foot is ahead (gait labels)
 }
 
 
@@ -143,6 +155,10 @@ def kinematic_features(joints: np.ndarray) -> Dict[str, np.ndarray]:
     yaw = np.unwrap(np.arctan2(-left[:, 0], left[:, 1]))
     turn_rate = np.degrees(np.abs(_rate(yaw, _half(t['heading_window_s']))))
     facing = np.stack([np.cos(yaw), np.sin(yaw)], axis=-1)
+    # How far the left ankle is ahead of the right along the heading, in L.
+    left_ahead = _moving_average(np.sum(
+        (j[:, _ANKLES[1], :2] - j[:, _ANKLES[0], :2]) * facing, axis=-1) / leg,
+        _half(t['feet_smooth_s']))
 
     torso = j[:, _THORAX] - j[:, _PELVIS]
     pitch = np.degrees(np.arccos(np.clip(
@@ -176,7 +192,7 @@ def kinematic_features(joints: np.ndarray) -> Dict[str, np.ndarray]:
         'knee_height': knee_height, 'speed': speed, 'vertical': vertical,
         'turn_rate': turn_rate, 'pitch': pitch, 'back_offset': back_offset,
         'knee_flexion': knee_flexion, 'ankle_speed': ankle_speed,
-        'wrist_speed': wrist_speed, 'raise_height': raise_height,
+        'wrist_speed': wrist_speed, 'raise_height': raise_height, 'left_ahead': left_ahead,
     }
 
 
@@ -314,8 +330,34 @@ def kinematic_labels(joints: np.ndarray) -> np.ndarray:
     shorter than 0.2 s (10 frames) take the label of their longer neighbour (two
     passes). All thresholds live in ``THRESHOLDS``.
     """
-    features = kinematic_features(joints)
-    raw = _raw_kinematic(features)
+    return _smoothed(_raw_kinematic(kinematic_features(joints)))
+
+
+def _smoothed(raw: np.ndarray) -> np.ndarray:
+    """Apply the mode filter and the merging of short segments of ``kinematic_labels``."""
     t = THRESHOLDS
     smoothed = mode_filter(raw, _half(t['mode_window_s']), len(KINEMATIC_LABELS))
     return merge_short_segments(smoothed, _frames(t['min_segment_s']))
+
+
+def gait_labels(joints: np.ndarray) -> np.ndarray:
+    """
+    Frame-wise label ids [F] into ``GAIT_LABELS`` of 50 Hz joints [F, 17, 3].
+
+    ``kinematic_labels``, with each walking and running frame labelled by the foot that
+    is ahead along the heading (the left ankle's lead over the right, averaged over
+    0.1 s). Within each walking or running segment, a foot's stretch shorter than 0.2 s
+    joins its longer neighbour, so the segments of ``kinematic_labels`` stay as they are
+    and a label still depends on frames within 2.5 s only.
+    """
+    features = kinematic_features(joints)
+    labels = _smoothed(_raw_kinematic(features))
+    out = _GAIT_ID[labels]
+    right = (features['left_ahead'] < 0.0).astype(np.int64)
+    shortest = _frames(THRESHOLDS['min_segment_s'])
+    for start, end in zip(*_segments(labels)):
+        name = KINEMATIC_LABELS[labels[start]]
+        if name in GAITS:
+            out[start:end] = (GAIT_LABELS.index(f'{name}, {FEET[0]}')
+                              + merge_short_segments(right[start:end], shortest))
+    return out

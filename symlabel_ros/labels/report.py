@@ -55,16 +55,29 @@ def load_by_folder(root, split: str) -> list:
     return out
 
 
+def overall_shares(sequences, scheme: LabelScheme) -> np.ndarray:
+    """Share of each label over all frames of ``sequences``."""
+    counts = sum(count * share for count, share in label_shares(sequences, scheme).values())
+    return counts / max(counts.sum(), 1.0)
+
+
 def main(argv=None) -> int:
-    """Print the kinematic label shares per action folder of a CMU split."""
+    """Print the label shares per action folder of a CMU split, and over all of it."""
     parser = argparse.ArgumentParser(
-        description='Share of each kinematic label per action folder of a CMU split.')
+        description='Share of each label per action folder of a CMU split.')
     parser.add_argument('--data', required=True, help='CMU mocap root (cmu_mocap)')
     parser.add_argument('--split', default='train',
                         choices=('train', 'validation', 'test'))
+    parser.add_argument('--scheme', default='kinematic', choices=('kinematic', 'gait'),
+                        help='rule-based label scheme (default kinematic)')
     parser.add_argument('--min-share', type=float, default=0.01,
                         help='leave out labels below this share (default 0.01)')
     args = parser.parse_args(argv)
-    print(f'kinematic labels, CMU {args.split} split (50 Hz frames)')
-    print(label_report(load_by_folder(args.data, args.split), min_share=args.min_share))
+    scheme, sequences = LabelScheme.create(args.scheme), load_by_folder(args.data, args.split)
+    print(f'{args.scheme} labels, CMU {args.split} split (50 Hz frames)')
+    print(label_report(sequences, scheme, min_share=args.min_share))
+    shares = overall_shares(sequences, scheme)
+    common = [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f}%'
+              for i in np.argsort(-shares, kind='stable') if shares[i] >= 0.05]
+    print(f'{len(common)} labels cover at least 5 % of the frames each: {", ".join(common)}')
     return 0

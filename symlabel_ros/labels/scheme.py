@@ -10,10 +10,13 @@ import numpy as np
 from symlabel_ros import mocap
 from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H36M_LABELS11
 from symlabel_ros.labels.clusters import ClusterLabeler
-from symlabel_ros.labels.kinematic import KINEMATIC_LABELS, kinematic_labels
+from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, KINEMATIC_LABELS, \
+    kinematic_labels
 
 
-SCHEMES = ('kinematic', 'clusters', 'actions', 'h36m11')
+SCHEMES = ('kinematic', 'gait', 'clusters', 'actions', 'h36m11')
+# The rule-based schemes: their label names are fixed by this version's code.
+_RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABELS, gait_labels)}
 
 
 @dataclass
@@ -21,7 +24,8 @@ class LabelScheme:
     """
     A label source by name: its label names, how to label a sequence, its state.
 
-    ``kinematic`` and ``clusters`` label joints alone (``label``); ``actions`` (per-file
+    ``kinematic``, ``gait`` (kinematic with the gait phase) and ``clusters`` label joints
+    alone (``label``); ``actions`` (per-file
     action names) and ``h36m11`` (the authors' frame-wise labels) need the data set's
     annotation, so only ``label_sequence`` works for them. ``state_dict`` /
     ``from_state`` round-trip the scheme as numpy arrays for the model file.
@@ -38,7 +42,7 @@ class LabelScheme:
     @property
     def from_joints(self) -> bool:
         """Tell whether labels come from the skeleton alone (usable on live input)."""
-        return self.name in ('kinematic', 'clusters')
+        return self.name in _RULES or self.name == 'clusters'
 
     @classmethod
     def create(cls, name: str, sequences=(), k: int = 8, seed: int = 0,
@@ -50,8 +54,8 @@ class LabelScheme:
         ``clusters`` fits and ``actions`` reads its vocabulary on ``sequences``
         (``Sequence50`` or arrays [F, 17, 3]; training data only).
         """
-        if name == 'kinematic':
-            return cls(name, KINEMATIC_LABELS)
+        if name in _RULES:
+            return cls(name, _RULES[name][0])
         if name == 'clusters':
             joints = [getattr(s, 'joints', s) for s in sequences]
             if not joints:
@@ -71,9 +75,9 @@ class LabelScheme:
         raise ValueError(f'unknown label scheme {name!r}; use one of {SCHEMES}')
 
     def label(self, joints: np.ndarray) -> np.ndarray:
-        """Label ids [F] of joints [F, 17, 3] (kinematic and clusters schemes)."""
-        if self.name == 'kinematic':
-            return kinematic_labels(joints)
+        """Label ids [F] of joints [F, 17, 3] (kinematic, gait and clusters schemes)."""
+        if self.name in _RULES:
+            return _RULES[self.name][1](joints)
         if self.name == 'clusters':
             return self.clusters.predict(joints)
         raise ValueError(f'the {self.name} scheme needs data set labels: use '
@@ -107,7 +111,6 @@ class LabelScheme:
             clusters = ClusterLabeler.from_state(
                 {k[len('clusters.'):]: v for k, v in state.items()
                  if k.startswith('clusters.')})
-        elif name == 'kinematic' and names != KINEMATIC_LABELS:
-            raise ValueError('kinematic label names in the state differ from this '
-                             "version's KINEMATIC_LABELS")
+        elif name in _RULES and names != _RULES[name][0]:
+            raise ValueError(f"{name} label names in the state differ from this version's")
         return cls(name, names, clusters)
