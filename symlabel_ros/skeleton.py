@@ -9,6 +9,7 @@ pelvis is the mid-hip point). ``SkeletonSource.to_canonical`` applies the table.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Dict, Mapping, Sequence, Union
 
 import numpy as np
@@ -81,11 +82,22 @@ class SkeletonSource:
         if joints.shape[-2:] != (self.num_joints, 3):
             raise ValueError(f'{self.name}: expected [..., {self.num_joints}, 3] joints, '
                              f'got shape {joints.shape}')
-        out = np.empty(joints.shape[:-2] + (NUM_JOINTS, 3))
-        for row, entry in enumerate(self.table):
-            weights = _entry_weights(entry)
-            out[..., row, :] = sum(w * joints[..., i, :] for i, w in weights.items())
-        return out
+        index, weight = self._gather
+        return np.einsum('...rkc,rk->...rc', joints[..., index, :], weight)
+
+    @cached_property
+    def _gather(self):
+        """
+        Source indices and weights [17, K] of each canonical joint.
+
+        Rows of fewer than K entries repeat their first index at weight 0: a NaN there
+        makes the row NaN, as it does anyway.
+        """
+        entries = [_entry_weights(entry) for entry in self.table]
+        k = max(len(entry) for entry in entries)
+        index = [list(e) + [next(iter(e))] * (k - len(e)) for e in entries]
+        weight = [list(e.values()) + [0.0] * (k - len(e)) for e in entries]
+        return np.array(index), np.array(weight)
 
 
 def _entry_weights(entry: TableEntry) -> Dict[int, float]:

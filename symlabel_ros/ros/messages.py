@@ -131,12 +131,10 @@ def _k4a_observation(markers: marker_cdr.Markers) -> Observation:
     body, joint = np.divmod(markers.ids, K4A_ID_STRIDE)
     bad = added & ((markers.ids < 0) | (joint >= K4A.num_joints))
     kept = np.flatnonzero(added & ~bad)
-    bodies: Dict[int, np.ndarray] = {}
-    for person in np.unique(body[kept]).tolist():
-        rows = kept[body[kept] == person]
-        joints = np.full((K4A.num_joints, 3), np.nan)
-        joints[joint[rows]] = markers.positions[rows]
-        bodies[person] = K4A.to_canonical(joints)
+    persons = np.unique(body[kept])
+    joints = np.full((len(persons), K4A.num_joints, 3), np.nan)
+    joints[np.searchsorted(persons, body[kept]), joint[kept]] = markers.positions[kept]
+    bodies = dict(zip(persons.tolist(), K4A.to_canonical(joints)))
     header = None
     if len(kept):
         first = kept[0]
