@@ -28,8 +28,9 @@ import torch
 from symlabel_ros import augment, dataset, labels as label_schemes, skeleton
 from symlabel_ros.body import PersonFrame
 from symlabel_ros.metrics import label_forecast_scores, mpjpe
-from symlabel_ros.network import label_loss, NetConfig, pose_loss, SymLabelNet
-from symlabel_ros.predictor import Predictor, save_model
+from symlabel_ros.model.model_file import save_model
+from symlabel_ros.model.network import label_loss, NetConfig, pose_loss, SymLabelNet
+from symlabel_ros.predictor import Predictor
 from symlabel_ros.resample import RATE_HZ, resample
 
 

@@ -194,14 +194,15 @@ def test_bad_arguments_exit_with_usage(tmp_path):
 def test_a_model_file_through_the_predictor(cmu_root, tmp_path):
     """An untrained tiny model file: the whole path through Predictor.load, with labels."""
     torch = pytest.importorskip('torch')
-    from symlabel_ros import labels, network, predictor
+    from symlabel_ros import labels
+    from symlabel_ros.model import model_file, network
     torch.manual_seed(0)
     scheme = labels.LabelScheme.create('kinematic')
     net = network.SymLabelNet(network.NetConfig(
         num_labels=scheme.num_labels, tcn_channels=8, forecaster_hidden=8,
         label_encoder_hidden=8, pose_encoder_hidden=8))
     model = tmp_path / 'tiny.pt'
-    predictor.save_model(model, net, scheme, 50, 24, {})
+    model_file.save_model(model, net, scheme, 50, 24, {})
     out = tmp_path / 'eval.json'
     rc = evaluation.main(['--data', str(cmu_root), '--protocol', '8', '--json', str(out),
                           '--model', str(model), '--ablation', str(model), '--batch', '16'])

@@ -19,7 +19,7 @@ import torch
 
 from symlabel_ros.engines import gru_loops
 from symlabel_ros.engines.numpy_net import COMPILED_LOOPS, Gru, NumpyLoops, NumpyNet
-from symlabel_ros.network import NetConfig, SymLabelNet
+from symlabel_ros.model.network import NetConfig, SymLabelNet
 
 BATCHES = [1, 2, 3, 4, 5, 6, 7, 8, 9]
 

@@ -12,7 +12,7 @@ import torch
 
 from symlabel_ros.engines.numpy_net import NumpyNet
 from symlabel_ros.engines.process import InferenceProcess, InferenceProcessError
-from symlabel_ros.network import NetConfig, SymLabelNet
+from symlabel_ros.model.network import NetConfig, SymLabelNet
 
 
 @pytest.fixture(scope='module')

@@ -5,9 +5,9 @@
 import pytest
 import torch
 
-from symlabel_ros.network import (label_loss, LabelForecaster, NetConfig, pose_loss,
-                                  PoseGenerator, PoseLabeler, SymLabelNet)
-from symlabel_ros.reference import reference_forecast
+from symlabel_ros.model.network import (label_loss, LabelForecaster, NetConfig, pose_loss,
+                                        PoseGenerator, PoseLabeler, SymLabelNet)
+from symlabel_ros.model.reference import reference_forecast
 
 CFG = NetConfig(num_labels=5, tcn_channels=16, forecaster_hidden=24,
                 label_encoder_hidden=8, pose_encoder_hidden=16)

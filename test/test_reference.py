@@ -1,7 +1,7 @@
 # Copyright 2026 The symlabel_ros Authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Every inference path computes the reference forecast (symlabel_ros/reference.py).
+Every inference path computes the reference forecast (symlabel_ros/model/reference.py).
 
 Both engines (numpy, the default on the CPU, with its GRU loops compiled or in numpy, and
 torch) must compute what the eager reference path computes, to float32 rounding
@@ -18,9 +18,9 @@ import pytest
 
 from symlabel_ros import dataset
 from symlabel_ros.data import load_demo_clip
+from symlabel_ros.model.reference import (numpy_loops_predictor, random_predictor,
+                                          reference_predictor, torch_predictor)
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
-from symlabel_ros.reference import (numpy_loops_predictor, random_predictor,
-                                    reference_predictor, torch_predictor)
 from symlabel_ros.skeleton import mirror
 
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,

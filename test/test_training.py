@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from symlabel_ros import dataset, labels, skeleton, training
-from symlabel_ros.network import SymLabelNet
+from symlabel_ros.model.network import SymLabelNet
 from symlabel_ros.predictor import Predictor
 
 TINY = {'batch_size': 8, 'tcn_channels': 16, 'forecaster_hidden': 16,

@@ -16,7 +16,7 @@ from typing import Dict, Optional
 import numpy as np
 
 from symlabel_ros import dataset, evaluation
-from symlabel_ros.reference import reference_predictor
+from symlabel_ros.model.reference import reference_predictor
 
 
 def accuracy_section(data, model_path=None, stride: Optional[int] = None,

@@ -22,10 +22,11 @@ from threadpoolctl import threadpool_limits
 import torch
 
 from symlabel_ros.bench.proc import rss_mb
-from symlabel_ros.predictor import BUNDLED_MODEL, Predictor, save_model
-from symlabel_ros.progress import Progress
-from symlabel_ros.reference import numpy_loops_predictor, random_predictor, \
+from symlabel_ros.model.model_file import BUNDLED_MODEL, save_model
+from symlabel_ros.model.reference import numpy_loops_predictor, random_predictor, \
     reference_predictor, torch_predictor
+from symlabel_ros.predictor import Predictor
+from symlabel_ros.progress import Progress
 from symlabel_ros.resample import RATE_HZ
 
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,

@@ -28,7 +28,7 @@ from symlabel_ros.engines import gru_loops
 if TYPE_CHECKING:
     from torch import nn
 
-    from symlabel_ros.network import SymLabelNet
+    from symlabel_ros.model.network import SymLabelNet
 
 
 def _array(tensor) -> np.ndarray:
@@ -204,7 +204,7 @@ class NumpyNet:
     """The forecast of SymLabelNet.forecast, on numpy copies of its weights."""
 
     def __init__(self, net: 'SymLabelNet', compiled: bool = True):
-        from symlabel_ros.network import VELOCITY_SCALE  # imports torch: only to copy
+        from symlabel_ros.model.network import VELOCITY_SCALE  # imports torch: only to copy
         self.velocity_scale = VELOCITY_SCALE
         labeler, forecaster, generator = net.labeler, net.forecaster, net.generator
         # The compiled loops where they were built; compiled=False keeps numpy's.

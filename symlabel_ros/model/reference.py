@@ -17,7 +17,7 @@ from typing import Dict, Optional
 import torch
 
 from symlabel_ros.labels import LabelScheme
-from symlabel_ros.network import NetConfig, SymLabelNet
+from symlabel_ros.model.network import NetConfig, SymLabelNet
 from symlabel_ros.predictor import Predictor
 
 HISTORY_FRAMES = 50  # of a model without a template: the bundled models' t and w
