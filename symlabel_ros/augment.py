@@ -64,6 +64,13 @@ def jitter(windows: np.ndarray, sigma, rng: np.random.Generator) -> np.ndarray:
     return windows + rng.normal(size=windows.shape) * sigma[:, None, None, None]
 
 
+def turn_about_z(points: np.ndarray, yaw: float, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Turn points [..., 3] by ``yaw`` (rad) about the z axis through the origin, then shift."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.asarray(points) @ turn.T + np.asarray(shift, dtype=float)
+
+
 def rotate(windows: np.ndarray, axes: np.ndarray, angles: np.ndarray,
            about: np.ndarray) -> np.ndarray:
     """Turn windows by ``angles`` [N] (rad) about unit ``axes`` [N, 3] through ``about``."""

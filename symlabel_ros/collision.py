@@ -199,6 +199,11 @@ class Assessment:
         return 'slow' if self.speed_scale < 1.0 else 'clear'
 
 
+def point_scales(nearest: np.ndarray, times: np.ndarray, limits: GuardLimits) -> np.ndarray:
+    """Return the speed law of each point: its separation ``nearest`` at ``times`` ahead."""
+    return 1.0 - limits.urgency(times) * (1.0 - limits.ramp(nearest))
+
+
 def assess(points: np.ndarray, times: np.ndarray, persons: np.ndarray, joints: np.ndarray,
            robot: RobotGeometry, limits: GuardLimits,
            joint_names: Optional[Sequence[str]] = None) -> Assessment:
@@ -220,7 +225,7 @@ def assess(points: np.ndarray, times: np.ndarray, persons: np.ndarray, joints: n
         order = np.argsort(persons, kind='stable')
         points, times, persons, joints = (x[order] for x in (points, times, persons, joints))
     distances, nearest = robot.nearest(points)
-    scales = 1.0 - limits.urgency(times) * (1.0 - limits.ramp(nearest))
+    scales = point_scales(nearest, times, limits)
     contact = np.where(nearest < limits.stop_distance, times, np.inf)
     starts = np.flatnonzero(np.r_[True, persons[1:] != persons[:-1]])
     ends = np.r_[starts[1:], len(persons)]

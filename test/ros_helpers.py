@@ -12,12 +12,10 @@ every wait has a timeout.
 """
 
 from contextlib import contextmanager
-import os
 from pathlib import Path
 
 from geometry_msgs.msg import PoseArray
 import numpy as np
-import rclpy
 from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros import mocap
@@ -55,9 +53,7 @@ class NodeProcess(node_process.NodeProcess):
 @contextmanager
 def ros_context(domain_id: int):
     """Rclpy of the test process on the given domain, shut down afterwards."""
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain_id)
+    context = node_process.local_context(domain_id)
     try:
         yield context
     finally:

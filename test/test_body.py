@@ -16,13 +16,6 @@ def histories(cmu_root):
                      sequences['soccer_1'][150:200]])
 
 
-def _turn_and_move(windows, yaw, shift):
-    axes = np.tile([0.0, 0.0, 1.0], (len(windows), 1))
-    turned = augment.rotate(windows, axes, np.full(len(windows), yaw),
-                            np.zeros((len(windows), 3)))
-    return turned + np.asarray(shift)
-
-
 def test_reference_body_is_the_cmu_body(cmu_root):
     joints = np.concatenate([s.joints for s in dataset.load_cmu(cmu_root, 'train')])
     measured = np.median(skeleton.bone_lengths(joints), axis=0)
@@ -35,7 +28,7 @@ def test_reference_body_is_the_cmu_body(cmu_root):
 @pytest.mark.parametrize('yaw, shift', [(0.0, (0.0, 0.0, 1.5)), (0.0, (0.0, 0.0, -0.9)),
                                         (1.3, (5.0, -2.0, 0.0)), (-2.8, (-1.0, 30.0, 0.4))])
 def test_the_frame_does_not_change_what_the_network_sees(histories, yaw, shift):
-    moved = _turn_and_move(histories, yaw, shift)
+    moved = augment.turn_about_z(histories, yaw, shift)
     a = body.PersonFrame.from_history(histories).to_model(histories)
     b = body.PersonFrame.from_history(moved).to_model(moved)
     np.testing.assert_allclose(a, b, atol=1e-9)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from symlabel_ros import labels as lb
+from symlabel_ros.augment import turn_about_z
 from symlabel_ros.dataset import Sequence50
 from symlabel_ros.labels import clusters, kinematic
 from symlabel_ros.skeleton import JOINT_INDEX as J, mirror
@@ -124,9 +125,7 @@ def test_invariant_to_floor_height_heading_and_position(by_folder):
     joints = by_folder['jumping'][0].joints
     base = lb.kinematic_labels(joints)
     yaw = 2.1
-    rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0],
-                    [0.0, 0.0, 1.0]])
-    moved = joints @ rot.T + np.array([5.0, -3.0, 0.7])
+    moved = turn_about_z(joints, yaw, [5.0, -3.0, 0.7])
     assert np.mean(lb.kinematic_labels(moved) == base) >= 0.99
 
 

@@ -5,18 +5,13 @@
 import numpy as np
 
 from symlabel_ros import dataset
+from symlabel_ros.augment import turn_about_z
 from symlabel_ros.model_frame import ModelFrame
-
-
-def _rotate_z(x, yaw):
-    c, s = np.cos(yaw), np.sin(yaw)
-    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    return x @ rot.T
 
 
 def test_round_trip_and_facing(cmu_root):
     seq = dataset.load_cmu(cmu_root, 'test')[4]  # test/walking/walking_1
-    world = _rotate_z(seq.joints[:60], 2.0) + np.array([3.0, -1.0, 0.25])
+    world = turn_about_z(seq.joints[:60], 2.0, [3.0, -1.0, 0.25])
     frame = ModelFrame.from_pose(world[None, -1])
     local = frame.to_model(world[None])
     np.testing.assert_allclose(frame.to_world(local)[0], world, atol=1e-12)
@@ -30,6 +25,6 @@ def test_frame_ignores_world_yaw_and_offset(cmu_root):
     seq = dataset.load_cmu(cmu_root, 'test')[0]
     pose = seq.joints[:10]
     a = ModelFrame.from_pose(pose[None, -1]).to_model(pose[None])
-    moved = _rotate_z(pose, -1.3) + np.array([0.5, 7.0, 0.0])
+    moved = turn_about_z(pose, -1.3, [0.5, 7.0, 0.0])
     b = ModelFrame.from_pose(moved[None, -1]).to_model(moved[None])
     np.testing.assert_allclose(a, b, atol=1e-9)

@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from symlabel_ros import augment, body, dataset
+from symlabel_ros.augment import turn_about_z
 from symlabel_ros.predictor import BUNDLED_MODEL, ModelFileError, Predictor
 
 
@@ -19,11 +20,6 @@ def predictor():
 def walking(cmu_root):
     (seq,) = [s for s in dataset.load_cmu(cmu_root, 'test') if s.name == 'walking_1']
     return seq.joints
-
-
-def _rotate_z(x, yaw):
-    c, s = np.cos(yaw), np.sin(yaw)
-    return x @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]).T
 
 
 def test_bundled_model_describes_itself(predictor):
@@ -48,8 +44,8 @@ def test_same_forecast_in_a_moved_turned_or_raised_frame(predictor, walking, yaw
     """A table-mounted arm's base_link (floor at -0.9 m) or a mocap room: same forecast."""
     history = walking[None, :50]
     a = predictor.forecast(history, 50)
-    b = predictor.forecast(_rotate_z(history, yaw) + np.array(shift), 50)
-    np.testing.assert_allclose(_rotate_z(a.poses, yaw) + np.array(shift), b.poses, atol=1e-4)
+    b = predictor.forecast(turn_about_z(history, yaw, shift), 50)
+    np.testing.assert_allclose(turn_about_z(a.poses, yaw, shift), b.poses, atol=1e-4)
     assert np.array_equal(a.labels, b.labels)
 
 

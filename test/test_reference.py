@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from symlabel_ros import dataset
+from symlabel_ros.augment import turn_about_z
 from symlabel_ros.data import load_demo_clip
 from symlabel_ros.model.reference import (numpy_loops_predictor, random_predictor,
                                           reference_predictor, torch_predictor)
@@ -27,18 +28,12 @@ PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
                'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
 
 
-def _turned(joints: np.ndarray, degrees: float, shift) -> np.ndarray:
-    angle = np.radians(degrees)
-    c, s = np.cos(angle), np.sin(angle)
-    return joints @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]).T + shift
-
-
 def bundled_clip_windows() -> np.ndarray:
     """Observed 50-frame windows of the bundled clip, stride 5, turned 4 ways, mirrored."""
     joints = dataset.clip_to_50hz(load_demo_clip())
     base = [joints[start:start + 50] for start in range(0, len(joints) - 50, 5)]
-    out = [_turned(w, degrees, [k, -k, 0.0]) for k, degrees in enumerate((0, 90, 180, 270))
-           for w in base]
+    out = [turn_about_z(w, np.radians(degrees), [k, -k, 0.0])
+           for k, degrees in enumerate((0, 90, 180, 270)) for w in base]
     return np.stack(out + [mirror(w) for w in out])
 
 

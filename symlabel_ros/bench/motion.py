@@ -28,10 +28,16 @@ MAX_SPEED_M_S = 2.0
 PHASE_FRAMES = 37
 
 
-def continued(joints: np.ndarray, frames: int) -> np.ndarray:
-    """Repeat a clip to ``frames``, each repeat moved on to where the last one ended."""
+def lap_step(joints: np.ndarray) -> np.ndarray:
+    """How far a looped clip moves on each lap: its pelvis's way over the floor."""
     step = joints[-1, 0] - joints[0, 0]
     step[2] = 0.0
+    return step
+
+
+def continued(joints: np.ndarray, frames: int) -> np.ndarray:
+    """Repeat a clip to ``frames``, each repeat moved on to where the last one ended."""
+    step = lap_step(joints)
     out, shift = [], np.zeros(3)
     while sum(len(x) for x in out) < frames:
         out.append(joints + shift)
@@ -86,6 +92,7 @@ class Crowd:
         if self.persons < 1 or not len(self.clips):
             raise ValueError('a crowd needs at least one person and one clip')
         self._starts = [clip - [clip[0, 0, 0], clip[0, 0, 1], 0.0] for clip in self.clips]
+        self._steps = [lap_step(clip) for clip in self._starts]
 
     @property
     def life(self) -> float:
@@ -120,10 +127,8 @@ class Crowd:
 
     def _joints(self, slot: int, generation: int, age: float) -> np.ndarray:
         index = (slot + generation * self.persons) % len(self._starts)
-        clip = self._starts[index]
+        clip, step = self._starts[index], self._steps[index]
         phase = PHASE_FRAMES * ((slot // len(self._starts)) if generation == 0 else 0)
-        step = clip[-1, 0] - clip[0, 0]
-        step[2] = 0.0
         position = age * RATE_HZ + phase % max(len(clip) - 60, 1)
         offset = np.array([0.0, self.spacing * slot, 0.0])
         if np.isfinite(self.life):  # centre the path over the life

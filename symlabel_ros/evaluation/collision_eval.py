@@ -6,7 +6,7 @@ What forecasting is worth to a robot: the guard's warnings on real motion.
 ``symlabel_eval --protocol collision``. Every CMU test clip is streamed as the node sees
 it (a forecast every ``STEP`` frames from the last second of motion). A robot sphere is
 placed on the person's later path and another beside it (a scripted, reproducible set:
-``scenarios``). At every step the guard's speed law (``collision.assess``) runs on the
+``scenarios``). At every step the guard's speed law (``collision.point_scales``) runs on the
 forecast of each method: the model, zero velocity, constant velocity, and the true
 future as the best any forecast can do. Scored against what the person then did:
 
@@ -25,7 +25,7 @@ from typing import Dict, List, Sequence
 import numpy as np
 
 from symlabel_ros import dataset
-from symlabel_ros.collision import assess, GuardLimits, RobotGeometry
+from symlabel_ros.collision import GuardLimits, point_scales, RobotGeometry
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
@@ -98,12 +98,22 @@ def stream(method, seq: dataset.Sequence50, history: int, horizon: int, batch: i
     return ends - 1, np.concatenate(parts)
 
 
-def assess_person(pose: np.ndarray, robot: RobotGeometry, limits: GuardLimits):
-    """Assess one person's poses [1 + H, 17, 3]: now, then 50 Hz forecast frames."""
-    times = np.arange(len(pose)) / RATE_HZ
-    return assess(pose.reshape(-1, 3), np.repeat(times, pose.shape[1]),
-                  np.zeros(pose.size // 3, dtype=int),
-                  np.tile(np.arange(pose.shape[1]), len(times)), robot, limits)
+def assess_forecasts(poses: np.ndarray, robot: RobotGeometry, limits: GuardLimits):
+    """
+    Run the guard on S one-person forecasts [S, 1 + H, 17, 3] (now, then 50 Hz frames).
+
+    Returns each one's speed scale and predicted minimum separation [S], as
+    ``collision.assess`` gives them for one forecast.
+    """
+    count, frames, joints = poses.shape[:3]
+    times = np.arange(frames) / RATE_HZ
+    inside = times <= limits.lookahead + 1e-9
+    if not robot.parts:
+        return np.ones(count), np.full(count, np.inf)
+    _, nearest = robot.nearest(poses[:, inside].reshape(-1, 3))
+    nearest = nearest.reshape(count, -1)
+    scales = point_scales(nearest, np.repeat(times[inside], joints), limits)
+    return scales.min(axis=1), nearest.min(axis=1)
 
 
 def score(frames: np.ndarray, scales: np.ndarray, separation: np.ndarray,
@@ -160,7 +170,7 @@ def evaluate(sequences: Sequence[dataset.Sequence50], methods: Dict[str, object]
                 streams[case.sequence] = stream(method, seq, history, horizon)
             frames, poses = streams[case.sequence]
             robot = RobotGeometry.from_flat(spheres=case.sphere)
-            scales = np.array([assess_person(p, robot, limits).speed_scale for p in poses])
+            scales = assess_forecasts(poses, robot, limits)[0]
             result = score(frames, scales, _separation(seq.joints, robot), limits)
             for key in ('all', case.action, f'{case.action}, {case.placement}'):
                 _add(totals.setdefault(key, {}), result)
@@ -242,12 +252,14 @@ class StreamGuard:
 
     def add(self, stamps, persons, current: np.ndarray, forecast: np.ndarray) -> None:
         """Add N forecasts [N, H, 17, 3] made from the current poses [N, 17, 3]."""
-        for stamp, person, now, future in zip(stamps, persons, current, forecast):
-            risk = assess_person(np.concatenate([now[None], future]), self.robot,
-                                 self.limits)
-            actual = float(self.robot.distances(now).min())
-            self.rows.append((float(stamp), int(person), risk.speed_scale,
-                              risk.min_distance, actual))
+        current = np.asarray(current)
+        scales, predicted = assess_forecasts(
+            np.concatenate([current[:, None], forecast], axis=1), self.robot, self.limits)
+        actual = self.robot.distances(current.reshape(-1, 3)).reshape(
+            len(current), -1).min(axis=1)
+        self.rows += [(float(stamp), int(person), float(scale), float(near), float(now))
+                      for stamp, person, scale, near, now in zip(stamps, persons, scales,
+                                                                 predicted, actual)]
 
     def summary(self, step_s: float) -> Dict:
         """Per person and overall: events, lead times, false alarms, contacts."""

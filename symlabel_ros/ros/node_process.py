@@ -166,6 +166,14 @@ def spin_until(executor, predicate: Callable[[], bool], timeout: float,
     return True
 
 
+def local_context(domain_id: Optional[int] = None):
+    """Initialise an rclpy context on ``domain_id`` (None: ROS_DOMAIN_ID), on this host only."""
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'  # as the node's (ros_env)
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id)
+    return context
+
+
 class Listener:
     """
     Feeds the node's input and hears its outputs, in the caller's thread.
@@ -187,12 +195,7 @@ class Listener:
                  on: Optional[Dict[str, Callable]] = None, keep: bool = True,
                  depth: int = 200):
         self._own_context = context is None
-        if context is None:
-            # As the node's environment (ros_env): DDS on this host only.
-            os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-            context = rclpy.Context()
-            rclpy.init(context=context, domain_id=domain_id)
-        self.context = context
+        self.context = context = local_context(domain_id) if context is None else context
         self.node = rclpy.create_node(name, context=context)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
