@@ -208,11 +208,11 @@ class NumpyNet:
         self.velocity_scale = VELOCITY_SCALE
         labeler, forecaster, generator = net.labeler, net.forecaster, net.generator
         # The compiled loops where they were built; compiled=False keeps numpy's.
-        # (sizes as stepped: f_F's encoder and decoder stacked with e_L, when it exists)
-        beside = net.cfg.label_encoder_hidden if generator.use_labels else 0
-        self.compiled = compiled and gru_loops.supports(COMPILED_LOOPS, [
-            forecaster.encoder.hidden_size + beside, generator.pose_encoder.hidden_size,
-            generator.cell.hidden_size])
+        sizes = [forecaster.encoder.hidden_size, generator.pose_encoder.hidden_size,
+                 generator.cell.hidden_size]
+        if generator.use_labels:
+            sizes.append(generator.label_encoder.hidden_size)
+        self.compiled = compiled and gru_loops.supports(COMPILED_LOOPS, sizes)
         self.num_labels = net.cfg.num_labels
         self.use_labels = generator.use_labels
         self.match = Linear.of(labeler.match)
@@ -261,9 +261,11 @@ class NumpyNet:
         """
         Run f_F's encoder, e_P and e_L over the observed frames.
 
-        e_L, the smallest, runs stacked with f_F's encoder; e_P alone (stacking it as
-        well costs more in zero blocks than it saves from four persons on). Returns
-        their final states (e_L's is None without labels).
+        In numpy e_L, the smallest, runs stacked with f_F's encoder (one step's calls for
+        both); e_P alone (stacking it as well costs more in zero blocks than it saves
+        from four persons on). The compiled loops cost by the multiply, not by the call:
+        there each GRU runs alone. Returns their final states (e_L's is None without
+        labels).
         """
         encoder = self.pose_encoder
         pose_state = self._run(encoder, encoder.project(moving), encoder.zeros(len(moving)))
@@ -271,6 +273,11 @@ class NumpyNet:
         gates = encoder.project(np.concatenate([moving, past], -1))
         if not self.use_labels:
             return self._run(encoder, gates, encoder.zeros(len(past))), pose_state, None
+        if self.compiled:
+            label_encoder = self.label_encoder_g
+            return (self._run(encoder, gates, encoder.zeros(len(past))), pose_state,
+                    self._run(label_encoder, label_encoder.project(past),
+                              label_encoder.zeros(len(past))))
         stack = self.encoders
         gates = stack.gates([gates, self.label_encoder_g.project(past)])
         state = self._run(stack.cell, gates, stack.cell.zeros(len(past)))
@@ -282,8 +289,9 @@ class NumpyNet:
         """
         Run d_F free from f_F's encoder state, each step fed the previous argmax.
 
-        e_L goes on over the forecast labels, one step behind d_F and stacked with it.
-        Returns the future label logits [B, steps, L] and e_L's final state.
+        e_L goes on over the forecast labels: in numpy one step behind d_F and stacked
+        with it, compiled after it (each GRU alone, as in ``encode``). Returns the future
+        label logits [B, steps, L] and e_L's final state.
         """
         decoder, encoder, head = self.label_decoder, self.label_encoder_g, self.label_head
         logits = np.empty((len(state), steps, self.num_labels), np.float32)
@@ -291,9 +299,12 @@ class NumpyNet:
             return logits, label_state
         state = decoder.step(self.decoder_gates[last], state)
         logits[:, 0] = head(state)
-        if label_state is None:  # without labels, d_F alone
+        if label_state is None or self.compiled:  # d_F alone
             self._decode(decoder, self.decoder_gates, state, logits)
-            return logits, None
+            if label_state is None:
+                return logits, None
+            gates = self.label_encoder_gates[logits.argmax(-1)]
+            return logits, self._run(encoder, gates, label_state)
         stack = self.label_stack
         both = self._decode(stack.cell, self.stacked_label_gates,
                             np.concatenate([state, label_state], -1), logits)
