@@ -3,7 +3,9 @@
 data: ../shared/data/cmu_mocap
 output: symlabel_ros/models/default.pt
 checkpoint: checkpoints/default.pt
-label_scheme: kinematic
+# Kinematic labels with the gait phase (walking and running split by the foot ahead),
+# chosen over the kinematic labels on validation (README, Model: labels worth forecasting).
+label_scheme: gait
 use_labels: true
 history: 50          # observed frames t (1 s at 50 Hz)
 future: 50           # forecast frames trained on (1 s)

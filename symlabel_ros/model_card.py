@@ -12,6 +12,8 @@ import argparse
 import json
 from pathlib import Path
 
+import numpy as np
+
 from symlabel_ros import dataset, labels
 from symlabel_ros.evaluation import markdown, robust_markdown
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
@@ -258,6 +260,28 @@ def _long_term(long_json) -> str:
     return '## Long-term forecasts (4 s)\n' + markdown(report).split('\n', 1)[1]
 
 
+SCHEME_TEXT = {
+    'kinematic': 'Kinematic labels from the skeleton alone (rules and thresholds in '
+                 '`symlabel_ros/labels/kinematic.py`).',
+    'gait': 'Kinematic labels from the skeleton alone with the gait phase: walking and '
+            'running split by the foot ahead along the heading, which swaps every step '
+            '(rules and thresholds in `symlabel_ros/labels/kinematic.py`, `gait_labels`).',
+}
+
+
+def _labels_section(scheme, train, test) -> str:
+    """Describe the label scheme: its share of each label per action folder, the common ones."""
+    shares = labels.overall_shares(test, scheme)
+    common = [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f} %'
+              for i in np.argsort(-shares, kind='stable') if shares[i] >= 0.05]
+    return (f'## Labels\n{SCHEME_TEXT.get(scheme.name, scheme.name + " labels.")} Share of '
+            'each label per action folder:\n\n'
+            f'Train split:\n\n{labels.label_report(train, scheme)}\n\n'
+            f'Test split:\n\n{labels.label_report(test, scheme)}\n\n'
+            f'{len(common)} labels cover at least 5 % of the test frames each: '
+            f'{", ".join(common)}.')
+
+
 def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None) -> str:
     """Compose the card's markdown."""
     predictor = Predictor.load(model_path)
@@ -280,10 +304,7 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
            if info['config'].get('train_on_validation') else '')
         + f'.\n\n{_split_summary(data_root)}\n\n{ACKNOWLEDGEMENT}',
         '## Training\n' + _schedule(info, predictor),
-        '## Labels\nKinematic labels from the skeleton alone (rules and thresholds in '
-        '`symlabel_ros/labels/kinematic.py`). Share of each label per action folder:\n\n'
-        f'Train split:\n\n{labels.label_report(train, scheme)}\n\n'
-        f'Test split:\n\n{labels.label_report(test, scheme)}',
+        _labels_section(scheme, train, test),
         "## Test results and targets\nThe issue's reference learned forecaster is shown "
         "for comparison (measured by the issue's author on the same windows).\n\n"
         + _targets(report) + '\n\nTargets of the issue, checked:\n\n' + _target_checks(report),

@@ -16,7 +16,7 @@ def test_demo_runs_the_node_and_reports(tmp_path):
     assert measured['inputs_published'] == 90
     assert measured['forecasts_received'] > 0
     assert measured['persons_forecast'] == [1, 2]
-    assert 'walking' in measured['labels_seen']
+    assert any(name.startswith('walking') for name in measured['labels_seen'])
     assert measured['mpjpe_mm']['1000']['mean'] < 400, \
         'a walker is forecast far better than standing still (1.3 m)'
     assert 'forecasts received:' in result.stdout  # the printed summary

@@ -25,7 +25,8 @@ def walking(cmu_root):
 def test_bundled_model_describes_itself(predictor):
     assert BUNDLED_MODEL.is_file()
     assert predictor.history_frames == 50 and 0 <= predictor.default_warmup < 50
-    assert 'walking' in predictor.label_names and 'standing' in predictor.label_names
+    assert 'standing' in predictor.label_names
+    assert any(name.startswith('walking') for name in predictor.label_names)
 
 
 def test_forecast_shapes_and_times(predictor, walking):

@@ -24,7 +24,8 @@ from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H3
 from symlabel_ros.labels.clusters import ClusterLabeler
 from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, kinematic_features, \
     KINEMATIC_INDEX, KINEMATIC_LABELS, kinematic_labels, merge_short_segments, mode_filter
-from symlabel_ros.labels.report import label_report, label_shares, load_by_folder, main
+from symlabel_ros.labels.report import label_report, label_shares, load_by_folder, main, \
+    overall_shares
 from symlabel_ros.labels.scheme import LabelScheme, SCHEMES
 
 __all__ = [
@@ -32,5 +33,5 @@ __all__ = [
     'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS', 'kinematic_features',
     'kinematic_labels',
     'label_report', 'label_shares', 'LabelScheme', 'load_by_folder', 'main',
-    'merge_short_segments', 'mode_filter', 'SCHEMES',
+    'merge_short_segments', 'mode_filter', 'overall_shares', 'SCHEMES',
 ]
