@@ -80,7 +80,7 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'{cfg.get("action_balance", 0.5)}; seed {cfg["seed"]}.',
         _body_augmentation(cfg),
         f'- Label scheme: {cfg["label_scheme"]} ({len(predictor.label_names)} labels: '
-        f'{", ".join(predictor.label_names)}).',
+        f'{"; ".join(predictor.label_names)}).',  # '; ': gait labels hold commas
         _selection(info),
         f'- Training wall time {info["wall_time_s"] / 60:.0f} min on 2 shared CPU cores '
         f'({cfg["threads"]} torch thread{"s" if cfg["threads"] > 1 else ""}).',
@@ -279,7 +279,7 @@ def _labels_section(scheme, train, test) -> str:
             f'Train split:\n\n{labels.label_report(train, scheme)}\n\n'
             f'Test split:\n\n{labels.label_report(test, scheme)}\n\n'
             f'{len(common)} labels cover at least 5 % of the test frames each: '
-            f'{", ".join(common)}.')
+            f'{"; ".join(common)}.')
 
 
 def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None) -> str:

@@ -153,14 +153,15 @@ def test_report_matches_the_predictor_run_directly(analysed, predictor, walking5
         assert share == pytest.approx(expected, abs=1.5 / len(ends))
     assert labels['timeline'][0]['start'] == pytest.approx((history - 1) * 0.02)
     assert summary['forecasts'] == len(ends) and summary['persons'] == [0]
-    # The forecast labels against the current labels of the later forecasts.
+    # The forecast labels against the current labels of the later forecasts, wherever
+    # a later forecast exists (the last second's are partly unknown).
     scored = summary['label_forecasts']
-    complete = ends + 50 <= ends[-1]
-    truth = np.stack([current[np.searchsorted(ends, e + np.arange(STRIDE, 51, STRIDE))]
-                      for e in ends[complete]])
-    assert scored['forecasts_scored'] == complete.sum()
-    assert scored['accuracy'] == pytest.approx(
-        np.mean(direct.labels[complete][:, STRIDE - 1::STRIDE] == truth), abs=1e-4)
+    later = ends[:, None] + np.arange(STRIDE, 51, STRIDE)
+    known = later <= ends[-1]
+    truth = current[np.searchsorted(ends, np.minimum(later, ends[-1]))]
+    assert scored['forecasts_scored'] == known.all(1).sum()
+    hits = direct.labels[:, STRIDE - 1::STRIDE] == truth
+    assert scored['accuracy'] == pytest.approx(hits[known].mean(), abs=1e-4)
     report = (analysed / 'report.md').read_text()
     assert '| 1000 |' in report and 'walking' in report
     for name in summary['plots']:

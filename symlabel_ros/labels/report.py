@@ -35,7 +35,7 @@ def label_report(sequences, scheme: Optional[LabelScheme] = None,
     for action, (count, share) in label_shares(sequences, scheme).items():
         parts = [f'{scheme.label_names[i]} {100.0 * share[i]:.0f}%'
                  for i in np.argsort(-share, kind='stable') if share[i] >= min_share]
-        rows.append([action, count, ', '.join(parts)])
+        rows.append([action, count, '; '.join(parts)])  # '; ': gait labels hold commas
     return '\n'.join(markdown_table(['action', 'frames', 'label shares'], rows, 'lrl'))
 
 
@@ -79,5 +79,5 @@ def main(argv=None) -> int:
     shares = overall_shares(sequences, scheme)
     common = [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f}%'
               for i in np.argsort(-shares, kind='stable') if shares[i] >= 0.05]
-    print(f'{len(common)} labels cover at least 5 % of the frames each: {", ".join(common)}')
+    print(f'{len(common)} labels cover at least 5 % of the frames each: {"; ".join(common)}')
     return 0

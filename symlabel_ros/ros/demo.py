@@ -195,7 +195,7 @@ def summary(measured: Dict) -> str:
         lines.append(f'end-to-end latency:   median {measured["latency_ms"]["median"]:.1f} ms, '
                      f'p99 {measured["latency_ms"]["p99"]:.1f} ms (input publish to '
                      'forecast receipt)')
-    lines.append(f'labels seen:          {", ".join(measured["labels_seen"]) or "none"}')
+    lines.append(f'labels seen:          {"; ".join(measured["labels_seen"]) or "none"}')
     lines.append('forecast error (MPJPE against what the person then did, world frame):')
     for horizon, error in measured['mpjpe_mm'].items():
         lines.append(f'  {int(horizon):5d} ms: {error["mean"]:6.1f} mm over '

@@ -17,6 +17,7 @@ and the node tests (``test/ros_helpers.py`` adds their assertions and motion).
 """
 
 import functools
+import itertools
 import os
 from pathlib import Path
 import signal
@@ -265,18 +266,19 @@ class Listener:
         Batch i goes out at monotonic ``start`` + i / rate (default: now), never earlier;
         the call returns one period after the last. Messages may be serialised bytes.
         Build them beforehand, or cheaply on the fly (``batches`` may be a generator,
-        pulled at each tick): building them late makes bursts that overflow the node's
+        pulled at its tick, right before it goes out: what it records of the time is the
+        publication's): building them late makes bursts that overflow the node's
         sensor-data queue (depth 5), as a real tracker would not. Returns the ticks.
         """
         start = time.monotonic() if start is None else start
-        count = 0
-        for i, batch in enumerate(batches):
-            self.wait_until(start + i / rate)
+        batches = iter(batches)
+        for count in itertools.count():
+            self.wait_until(start + count / rate)
+            batch = next(batches, None)
+            if batch is None:
+                return count
             for msg in batch:
                 self.publisher.publish(msg)
-            count = i + 1
-        self.wait_until(start + count / rate)
-        return count
 
     def set_parameters(self, timeout: float = REPLY_TIMEOUT, **values):
         """Set node parameters; the SetParametersResult of each (TimeoutError: no answer)."""
