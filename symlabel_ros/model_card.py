@@ -12,8 +12,6 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
-
 from symlabel_ros import dataset, labels
 from symlabel_ros.evaluation import markdown, robust_markdown
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
@@ -271,9 +269,7 @@ SCHEME_TEXT = {
 
 def _labels_section(scheme, train, test) -> str:
     """Describe the label scheme: its share of each label per action folder, the common ones."""
-    shares = labels.overall_shares(test, scheme)
-    common = [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f} %'
-              for i in np.argsort(-shares, kind='stable') if shares[i] >= 0.05]
+    common = labels.common_labels(test, scheme)
     return (f'## Labels\n{SCHEME_TEXT.get(scheme.name, scheme.name + " labels.")} Share of '
             'each label per action folder:\n\n'
             f'Train split:\n\n{labels.label_report(train, scheme)}\n\n'

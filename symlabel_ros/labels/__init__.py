@@ -24,14 +24,14 @@ from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H3
 from symlabel_ros.labels.clusters import ClusterLabeler
 from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, kinematic_features, \
     KINEMATIC_INDEX, KINEMATIC_LABELS, kinematic_labels, merge_short_segments, mode_filter
-from symlabel_ros.labels.report import label_report, label_shares, load_by_folder, main, \
-    overall_shares
-from symlabel_ros.labels.scheme import LabelScheme, SCHEMES
+from symlabel_ros.labels.report import common_labels, label_report, label_shares, \
+    load_by_folder, main, overall_shares
+from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES, SCHEMES
 
 __all__ = [
-    'action_labels', 'ClusterLabeler', 'gait_labels', 'GAIT_LABELS', 'h36m_frame_labels',
-    'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS', 'kinematic_features',
-    'kinematic_labels',
-    'label_report', 'label_shares', 'LabelScheme', 'load_by_folder', 'main',
-    'merge_short_segments', 'mode_filter', 'overall_shares', 'SCHEMES',
+    'action_labels', 'ClusterLabeler', 'common_labels', 'gait_labels', 'GAIT_LABELS',
+    'h36m_frame_labels', 'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS',
+    'kinematic_features', 'kinematic_labels', 'label_report', 'label_shares', 'LabelScheme',
+    'load_by_folder', 'main', 'merge_short_segments', 'mode_filter', 'overall_shares',
+    'RULE_SCHEMES', 'SCHEMES',
 ]

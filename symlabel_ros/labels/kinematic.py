@@ -356,8 +356,6 @@ def gait_labels(joints: np.ndarray) -> np.ndarray:
     right = (features['left_ahead'] < 0.0).astype(np.int64)
     shortest = _frames(THRESHOLDS['min_segment_s'])
     for start, end in zip(*_segments(labels)):
-        name = KINEMATIC_LABELS[labels[start]]
-        if name in GAITS:
-            out[start:end] = (GAIT_LABELS.index(f'{name}, {FEET[0]}')
-                              + merge_short_segments(right[start:end], shortest))
+        if KINEMATIC_LABELS[labels[start]] in GAITS:   # the left foot's id, + 1 for the right
+            out[start:end] += merge_short_segments(right[start:end], shortest)
     return out

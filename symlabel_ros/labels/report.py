@@ -8,7 +8,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from symlabel_ros import mocap
-from symlabel_ros.labels.scheme import LabelScheme
+from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES
 from symlabel_ros.tables import markdown_table
 
 
@@ -61,6 +61,13 @@ def overall_shares(sequences, scheme: LabelScheme) -> np.ndarray:
     return counts / max(counts.sum(), 1.0)
 
 
+def common_labels(sequences, scheme: LabelScheme, least: float = 0.05) -> List[str]:
+    """Name the labels that cover at least ``least`` of the frames, with their share."""
+    shares = overall_shares(sequences, scheme)
+    return [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f} %'
+            for i in np.argsort(-shares, kind='stable') if shares[i] >= least]
+
+
 def main(argv=None) -> int:
     """Print the label shares per action folder of a CMU split, and over all of it."""
     parser = argparse.ArgumentParser(
@@ -68,7 +75,7 @@ def main(argv=None) -> int:
     parser.add_argument('--data', required=True, help='CMU mocap root (cmu_mocap)')
     parser.add_argument('--split', default='train',
                         choices=('train', 'validation', 'test'))
-    parser.add_argument('--scheme', default='kinematic', choices=('kinematic', 'gait'),
+    parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES,
                         help='rule-based label scheme (default kinematic)')
     parser.add_argument('--min-share', type=float, default=0.01,
                         help='leave out labels below this share (default 0.01)')
@@ -76,8 +83,6 @@ def main(argv=None) -> int:
     scheme, sequences = LabelScheme.create(args.scheme), load_by_folder(args.data, args.split)
     print(f'{args.scheme} labels, CMU {args.split} split (50 Hz frames)')
     print(label_report(sequences, scheme, min_share=args.min_share))
-    shares = overall_shares(sequences, scheme)
-    common = [f'{scheme.label_names[i]} {100.0 * shares[i]:.1f}%'
-              for i in np.argsort(-shares, kind='stable') if shares[i] >= 0.05]
+    common = common_labels(sequences, scheme)
     print(f'{len(common)} labels cover at least 5 % of the frames each: {"; ".join(common)}')
     return 0

@@ -17,6 +17,7 @@ from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, KINEMATIC_LA
 SCHEMES = ('kinematic', 'gait', 'clusters', 'actions', 'h36m11')
 # The rule-based schemes: their label names are fixed by this version's code.
 _RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABELS, gait_labels)}
+RULE_SCHEMES = tuple(_RULES)
 
 
 @dataclass
@@ -25,9 +26,9 @@ class LabelScheme:
     A label source by name: its label names, how to label a sequence, its state.
 
     ``kinematic``, ``gait`` (kinematic with the gait phase) and ``clusters`` label joints
-    alone (``label``); ``actions`` (per-file
-    action names) and ``h36m11`` (the authors' frame-wise labels) need the data set's
-    annotation, so only ``label_sequence`` works for them. ``state_dict`` /
+    alone (``label``); ``actions`` (per-file action names) and ``h36m11`` (the authors'
+    frame-wise labels) need the data set's annotation, so only ``label_sequence`` works
+    for them. ``state_dict`` /
     ``from_state`` round-trip the scheme as numpy arrays for the model file.
     """
 
