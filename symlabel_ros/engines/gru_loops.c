@@ -47,8 +47,9 @@ static inline void store8(float *p, v8 v)
  * (nb * n <= 12, nb <= 4): nb * n accumulators in registers, one load of each weight
  * row slice for all nb persons. Inlined, so that n and nb are constants.
  */
-static inline __attribute__((always_inline)) void add_block(int n, int nb, int b0, int in, int width, int j0,
-                             const float *x, const float *w, float *out)
+static inline __attribute__((always_inline)) void add_block(
+    int n, int nb, int b0, int in, int width, int j0, const float *x, const float *w,
+    float *out)
 {
     v8 acc[4][4];
     for (int b = 0; b < nb; b++) {

@@ -235,8 +235,9 @@ class NumpyNet:
         self.cell_move = self.velocity_scale * self.cell.w_in[dim:2 * dim]
         self.cell_label = self.cell.w_in[2 * dim:]
         if self.use_labels:
-            self.encoders = Stack([self.label_encoder_f, self.label_encoder_g])
             self.label_encoder_gates = self.label_encoder_g.project(eye)
+        if self.use_labels and not self.compiled:  # the numpy loops' stacks (see encode)
+            self.encoders = Stack([self.label_encoder_f, self.label_encoder_g])
             self.label_stack = Stack([self.label_decoder, self.label_encoder_g])
             self.stacked_label_gates = self.label_stack.gates(
                 [self.decoder_gates, self.label_encoder_gates])
@@ -299,12 +300,12 @@ class NumpyNet:
             return logits, label_state
         state = decoder.step(self.decoder_gates[last], state)
         logits[:, 0] = head(state)
-        if label_state is None or self.compiled:  # d_F alone
+        if label_state is None or self.compiled:  # d_F alone, then e_L over its labels
             self._decode(decoder, self.decoder_gates, state, logits)
-            if label_state is None:
-                return logits, None
-            gates = self.label_encoder_gates[logits.argmax(-1)]
-            return logits, self._run(encoder, gates, label_state)
+            if label_state is not None:
+                label_state = self._run(encoder, self.label_encoder_gates[logits.argmax(-1)],
+                                        label_state)
+            return logits, label_state
         stack = self.label_stack
         both = self._decode(stack.cell, self.stacked_label_gates,
                             np.concatenate([state, label_state], -1), logits)
