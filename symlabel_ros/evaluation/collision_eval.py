@@ -255,8 +255,7 @@ class StreamGuard:
         current = np.asarray(current)
         scales, predicted = assess_forecasts(
             np.concatenate([current[:, None], forecast], axis=1), self.robot, self.limits)
-        actual = self.robot.distances(current.reshape(-1, 3)).reshape(
-            len(current), -1).min(axis=1)
+        actual = _separation(current, self.robot)
         self.rows += [(float(stamp), int(person), float(scale), float(near), float(now))
                       for stamp, person, scale, near, now in zip(stamps, persons, scales,
                                                                  predicted, actual)]
