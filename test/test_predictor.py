@@ -120,6 +120,21 @@ def test_bad_model_files(tmp_path):
         Predictor.load(other)
 
 
+def test_a_model_with_cluster_labels_loads_and_labels_as_it_was_saved(tmp_path, walking):
+    """The k-means scheme's state (a scalar k, PCA, centres) survives the model file."""
+    from symlabel_ros import labels
+    from symlabel_ros.model import model_file, network
+    scheme = labels.LabelScheme.create('clusters', [walking], k=3)
+    net = network.SymLabelNet(network.NetConfig(
+        num_labels=3, tcn_channels=8, forecaster_hidden=8, label_encoder_hidden=8,
+        pose_encoder_hidden=8))
+    path = tmp_path / 'clusters.pt'
+    model_file.save_model(path, net, scheme, 50, 24, {})
+    loaded = Predictor.load(path).label_scheme
+    assert loaded.name == 'clusters' and loaded.label_names == scheme.label_names
+    np.testing.assert_array_equal(loaded.label(walking), scheme.label(walking))
+
+
 def _rewritten(tmp_path, name, change):
     """Write the bundled model file with one change to tmp_path / name."""
     data = torch.load(BUNDLED_MODEL, weights_only=True)

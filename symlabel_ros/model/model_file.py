@@ -40,7 +40,8 @@ def _to_storable(value):
     if isinstance(value, np.ndarray):
         if value.dtype.kind in 'US':
             return value.tolist()
-        return torch.from_numpy(np.ascontiguousarray(value))
+        # np.ascontiguousarray makes 0-d arrays 1-d; the cluster state's k must stay a scalar.
+        return torch.from_numpy(np.ascontiguousarray(value).reshape(value.shape))
     if isinstance(value, dict):
         return {k: _to_storable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
