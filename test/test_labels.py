@@ -358,3 +358,20 @@ def test_gait_labels_spread_the_test_split_over_at_least_four_labels(cmu_root, c
     last = capsys.readouterr().out.splitlines()[-1]
     assert int(last.split()[0]) >= 4, last
     assert 'walking, left foot ahead' in last and 'walking, right foot ahead' in last
+
+
+def test_the_labels_of_a_model_file_are_reported(cmu_root, tmp_path, capsys):
+    """K-means labels exist only as fitted in training: --model reports a file's scheme."""
+    torch = pytest.importorskip('torch')
+    from symlabel_ros.model import model_file, network
+    torch.manual_seed(0)
+    fitted = lb.LabelScheme.create('clusters', lb.load_by_folder(cmu_root, 'train')[:3], k=4)
+    net = network.SymLabelNet(network.NetConfig(
+        num_labels=4, tcn_channels=8, forecaster_hidden=8, label_encoder_hidden=8,
+        pose_encoder_hidden=8))
+    model_file.save_model(tmp_path / 'k4.pt', net, fitted, 50, 24, {})
+    assert lb.main(['--data', str(cmu_root), '--split', 'test', '--model',
+                    str(tmp_path / 'k4.pt')]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == 'clusters labels, CMU test split (50 Hz frames)'
+    assert 'cluster ' in out[-1] and 1 <= int(out[-1].split()[0]) <= 4

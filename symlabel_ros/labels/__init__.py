@@ -16,7 +16,8 @@ Three sources of the paper's symbolic labels, all as per-frame int ids at 50 Hz:
 ``LabelScheme`` wraps each source behind one interface (name, label names, ``label``,
 state to save and restore) so that training picks a scheme by name and the predictor
 stores it in the model file. ``python -m symlabel_ros.labels --data DIR --split train
-[--scheme gait]`` prints the share of each label per action folder and over the split.
+[--scheme gait | --model FILE]`` prints the share of each label per action folder and over
+the split (``--model``: the scheme a model file holds, such as its fitted k-means clusters).
 By job: ``kinematic``, ``clusters``, ``annotations``, ``scheme``, ``report``.
 """
 

@@ -68,6 +68,14 @@ def common_labels(sequences, scheme: LabelScheme, least: float = 0.05) -> List[s
             for i in np.argsort(-shares, kind='stable') if shares[i] >= least]
 
 
+def model_scheme(path) -> LabelScheme:
+    """Return the label scheme stored in a model file (k-means clusters fitted in training)."""
+    from pathlib import Path
+
+    from symlabel_ros.model.model_file import from_storable, read_model_file
+    return LabelScheme.from_state(from_storable(read_model_file(Path(path))['label_scheme']))
+
+
 def main(argv=None) -> int:
     """Print the label shares per action folder of a CMU split, and over all of it."""
     parser = argparse.ArgumentParser(
@@ -77,11 +85,14 @@ def main(argv=None) -> int:
                         choices=('train', 'validation', 'test'))
     parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES,
                         help='rule-based label scheme (default kinematic)')
+    parser.add_argument('--model', help='the label scheme of this model file instead (the '
+                        'k-means clusters a training run fitted)')
     parser.add_argument('--min-share', type=float, default=0.01,
                         help='leave out labels below this share (default 0.01)')
     args = parser.parse_args(argv)
-    scheme, sequences = LabelScheme.create(args.scheme), load_by_folder(args.data, args.split)
-    print(f'{args.scheme} labels, CMU {args.split} split (50 Hz frames)')
+    scheme = model_scheme(args.model) if args.model else LabelScheme.create(args.scheme)
+    sequences = load_by_folder(args.data, args.split)
+    print(f'{scheme.name} labels, CMU {args.split} split (50 Hz frames)')
     print(label_report(sequences, scheme, min_share=args.min_share))
     common = common_labels(sequences, scheme)
     print(f'{len(common)} labels cover at least 5 % of the frames each: {"; ".join(common)}')
