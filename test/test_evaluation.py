@@ -4,6 +4,7 @@
 
 from dataclasses import dataclass
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -258,3 +259,34 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     idle = rows['idle (held pose, 5 mm sway)']['methods']['zero_velocity']
     assert idle['world'][0] < 2.0 and idle['local'][-1] < 1e-6
     assert '| floor -1.0 m | frame |' in (tmp_path / 'robust.md').read_text()
+
+
+def test_labels_against_ablation_over_seeds(tmp_path, capsys):
+    """A gain counts only where every seed agrees on its sign (issue 13's seed verdict)."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval.json')
+                      .read_text())
+    paths = []
+    for seed, factor in enumerate((0.9, 0.95, 1.04)):   # labels 10 %, 5 % ahead, 4 % behind
+        run = dict(base, methods={
+            'symlabel': dict(base['methods']['symlabel'],
+                             world=[100.0 * factor] * 6, local=[50.0 * 0.98] * 6),
+            'symlabel_no_labels': dict(base['methods']['symlabel_no_labels'],
+                                       world=[100.0] * 6, local=[50.0] * 6)})
+        paths.append(tmp_path / f'seed{seed}.json')
+        paths[-1].write_text(json.dumps(run))
+    assert seeds.main([str(p) for p in paths] + ['--markdown', str(tmp_path / 's.md')]) == 0
+    out = capsys.readouterr().out
+    assert out == (tmp_path / 's.md').read_text()
+    world = out.split('### World frame')[1].split('###')[0]
+    local = out.split('### Pelvis-relative')[1].split('###')[0]
+    row = next(line for line in world.splitlines() if line.startswith('| 1000 |'))
+    assert '96.3 (90.0-104.0)' in row and '+10.0 / +5.0 / -4.0' in row
+    assert 'within the seed spread' in row and '+3.7' in row
+    assert 'labels ahead on every seed' in next(
+        line for line in local.splitlines() if line.startswith('| 1000 |'))
+    with pytest.raises(SystemExit):   # one model alone cannot be compared
+        only = dict(base, methods={'symlabel': base['methods']['symlabel']})
+        (tmp_path / 'only.json').write_text(json.dumps(only))
+        seeds.main([str(tmp_path / 'only.json')])
+    assert 'symlabel_no_labels' in capsys.readouterr().err

@@ -1,0 +1,122 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Labels against no labels over seeds: ``python -m symlabel_ros.evaluation.seeds RUN...``.
+
+Each RUN is one seed's ``symlabel_eval --json`` report holding both the model
+(``symlabel``) and its ablation (``symlabel_no_labels``), trained with the same seed.
+Per protocol, frame and horizon it prints both errors as mean and range over the seeds,
+the labels' gain on each seed (percent of the ablation's error, positive: labels ahead),
+and a verdict: a gain counts only where every seed agrees on its sign; otherwise it is
+within the spread between seeds. It also prints the label forecaster's scores per seed.
+"""
+
+import argparse
+import json
+from pathlib import Path
+from typing import Dict, List, Sequence
+
+import numpy as np
+
+from symlabel_ros.evaluation.methods import ABLATION_METHOD, MODEL_METHOD
+from symlabel_ros.tables import markdown_table
+
+FRAMES = (('world', 'World frame'), ('local', 'Pelvis-relative'))
+
+
+def read_runs(paths: Sequence[Path]) -> Dict[str, List[dict]]:
+    """Read one report per seed, grouped by protocol; refuse a report without both models."""
+    runs: Dict[str, List[dict]] = {}
+    for path in paths:
+        report = json.loads(Path(path).read_text())
+        missing = [m for m in (MODEL_METHOD, ABLATION_METHOD) if m not in report['methods']]
+        if missing:
+            raise ValueError(f'{path} has no {", ".join(missing)}: evaluate both models '
+                             '(--methods symlabel,symlabel_no_labels --ablation FILE)')
+        report['file'] = Path(path).name
+        runs.setdefault(report['protocol'], []).append(report)
+    for protocol, reports in runs.items():
+        if len({tuple(r['horizons_ms']) for r in reports}) > 1:
+            raise ValueError(f'the {protocol} reports disagree on their horizons')
+    return runs
+
+
+def gains(reports: Sequence[dict], frame: str) -> np.ndarray:
+    """Percent of the ablation's error the labels save, [seeds, horizons]."""
+    model = np.array([r['methods'][MODEL_METHOD][frame] for r in reports])
+    ablation = np.array([r['methods'][ABLATION_METHOD][frame] for r in reports])
+    return 100.0 * (ablation - model) / ablation
+
+
+def verdict(seed_gains: np.ndarray) -> str:
+    """Say which side every seed agrees on, or that the gain is within the seed spread."""
+    if (seed_gains > 0).all():
+        return 'labels ahead on every seed'
+    if (seed_gains < 0).all():
+        return 'ablation ahead on every seed'
+    return 'within the seed spread'
+
+
+def _mean_range(values: np.ndarray) -> str:
+    return f'{values.mean():.1f} ({values.min():.1f}-{values.max():.1f})'
+
+
+def error_table(reports: Sequence[dict], frame: str) -> List[str]:
+    """Per horizon: both errors over the seeds, each seed's gain, their mean, the verdict."""
+    model = np.array([r['methods'][MODEL_METHOD][frame] for r in reports])
+    ablation = np.array([r['methods'][ABLATION_METHOD][frame] for r in reports])
+    gain = gains(reports, frame)
+    rows = [[ms, _mean_range(model[:, h]), _mean_range(ablation[:, h]),
+             ' / '.join(f'{g:+.1f}' for g in gain[:, h]), f'{gain[:, h].mean():+.1f}',
+             verdict(gain[:, h])]
+            for h, ms in enumerate(reports[0]['horizons_ms'])]
+    return markdown_table(['horizon (ms)', 'labels: mean (range) mm', 'no labels: mean (range) mm',
+                           'gain per seed %', 'mean gain %', 'verdict'], rows, 'rrrrrl')
+
+
+def label_table(reports: Sequence[dict]) -> List[str]:
+    """Tabulate the label forecaster per run: accuracy 0-1 s, repeating, recall, precision."""
+    rows = []
+    for report in reports:
+        labels = report['methods'][MODEL_METHOD]['labels']
+        changes = labels['transitions_1s']
+        rows.append([report['file'], f'{labels["forecast_accuracy_1s"]:.3f}',
+                     f'{labels["repeat_last_accuracy_1s"]:.3f}',
+                     f'{changes["recall"]:.2f}', f'{changes["precision"]:.2f}'])
+    return markdown_table(['run', 'f_F accuracy 0-1 s', 'repeating the last label', 'recall',
+                           'precision'], rows, 'lrrrr')
+
+
+def report(runs: Dict[str, List[dict]]) -> str:
+    """Make the Markdown of every protocol's comparison."""
+    lines = ['# Labels against no labels over seeds']
+    for protocol, reports in runs.items():
+        lines += ['', f'## Protocol {protocol}: {reports[0]["windows"]} windows, '
+                  f'{len(reports)} seeds', '',
+                  'Gains per seed in the order ' + ', '.join(r['file'] for r in reports) + '.']
+        for frame, title in FRAMES:
+            lines += ['', f'### {title}', ''] + error_table(reports, frame)
+        lines += ['', '### Label forecaster', ''] + label_table(reports)
+    return '\n'.join(lines) + '\n'
+
+
+def main(argv=None) -> int:
+    """Print (and optionally write) the comparison of labels and ablation over seeds."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('runs', nargs='+', type=Path,
+                        help='symlabel_eval --json reports, one per seed')
+    parser.add_argument('--markdown', type=Path, help='write the tables here too')
+    args = parser.parse_args(argv)
+    try:
+        runs = read_runs(args.runs)
+    except (OSError, ValueError, KeyError) as error:
+        parser.error(str(error))
+    text = report(runs)
+    print(text, end='')
+    if args.markdown:
+        args.markdown.write_text(text)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
