@@ -18,6 +18,9 @@ Protocols (50 Hz, 50 observed frames):
 Every protocol also reports whether the forecasts are valid bodies: the bone-length
 error against the observed person, ankles below the observed lowest ankle, NaN.
 
+``python -m symlabel_ros.evaluation.seeds RUN.json...`` compares the model with its
+ablation over several seeds' reports (``seeds``).
+
 Every method forecasts through the Predictor contract (``forecast(history,
 horizon_frames)`` returning an object with ``.poses``): the model, its ablation without
 labels, and the zero- and constant-velocity baselines defined here. MPJPE is the error
