@@ -150,7 +150,9 @@ eval: venv
 model-card: venv
 	$(ROS_ENV) $(BIN)/python -m symlabel_ros.model_card --data $(DATA) \
 		--eval-json results/eval.json --long-json results/eval_long.json \
-		--robust-json results/eval_robust.json --output symlabel_ros/models/MODEL_CARD.md
+		--robust-json results/eval_robust.json --seeds results/eval.json results/eval_long.json \
+		$(wildcard results/seeds/*.json) \
+		--output symlabel_ros/models/MODEL_CARD.md
 
 # Generated files; the venv stays (see distclean).
 clean:

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from symlabel_ros import dataset, labels
-from symlabel_ros.evaluation import markdown, robust_markdown
+from symlabel_ros.evaluation import markdown, robust_markdown, seeds
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 from symlabel_ros.tables import markdown_table
 
@@ -278,7 +278,21 @@ def _labels_section(scheme, train, test) -> str:
             f'{"; ".join(common)}.')
 
 
-def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None) -> str:
+def _over_seeds(seed_jsons) -> str:
+    """Quote the comparison of labels and ablation over seeds (``evaluation.seeds``)."""
+    if not seed_jsons:
+        return '## Labels against no labels over seeds\nNot evaluated (no results/seeds/).'
+    runs = seeds.read_runs([Path(p) for p in seed_jsons])
+    return ('## Labels against no labels over seeds\nThe model and its ablation trained '
+            'identically with several seeds (README, Model: labels against no labels over '
+            'seeds), each pair evaluated on the test split; a gain counts only where every '
+            'seed agrees on its sign (`python -m symlabel_ros.evaluation.seeds '
+            'results/seeds/*.json`, results/seeds.md).\n\n'
+            + '\n'.join(seeds.verdict_table(runs)))
+
+
+def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None,
+               seed_jsons=()) -> str:
     """Compose the card's markdown."""
     predictor = Predictor.load(model_path)
     info = predictor.training_info
@@ -307,6 +321,7 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         '## Full evaluation report\n' + markdown(report).split('\n', 1)[1],
         _robustness(robust_json, long_json, report),
         _long_term(long_json),
+        _over_seeds(seed_jsons),
         '## Reproduce\n```\nmake train        # both models (config/train.yaml, '
         'config/train_no_labels.yaml)\nmake eval         # results/eval*.json, .md, .png '
         '(strided, long and robust protocols)\nmake model-card   # this file\n```',
@@ -319,11 +334,13 @@ def main(argv=None) -> int:
     parser.add_argument('--eval-json', default='results/eval.json')
     parser.add_argument('--long-json', default='results/eval_long.json')
     parser.add_argument('--robust-json', default='results/eval_robust.json')
+    parser.add_argument('--seeds', nargs='*', default=(),
+                        help='symlabel_eval reports of both models, one per seed')
     parser.add_argument('--data', default=dataset.DEFAULT_CMU_ROOT)
     parser.add_argument('--output', default=str(BUNDLED_MODEL.with_name('MODEL_CARD.md')))
     args = parser.parse_args(argv)
     card = model_card(args.model, args.eval_json, args.data, args.long_json,
-                      args.robust_json)
+                      args.robust_json, args.seeds)
     Path(args.output).write_text(card)
     print(f'wrote {args.output}')
     return 0

@@ -42,3 +42,18 @@ def test_a_target_line_says_the_closest_margin_or_every_miss():
         '- beats x, world: met (closest: 320 ms, 90.0 vs 95.0)')
     assert model_card._check('beats x', [50.0, 96.0], [80.0, 95.0], [160, 320], 'local') == (
         '- beats x, local: missed (320 ms: 96.0 > 95.0)')
+
+
+def test_card_gives_the_verdict_over_seeds(cmu_root):
+    """Issue 13: labels against no labels over the seeds' reports, with the verdict."""
+    runs = [RESULTS, RESULTS.with_name('eval_long.json')] + sorted(
+        (RESULTS.parent / 'seeds').glob('*.json'))
+    card = model_card.model_card(BUNDLED_MODEL, RESULTS, cmu_root, seed_jsons=runs)
+    section = card.split('## Labels against no labels over seeds')[1].split('\n## ')[0]
+    seeds = 1 + len(list((RESULTS.parent / 'seeds').glob('*_strided.json')))
+    for ms in (560, 1000):
+        assert f'| {ms} ms (strided, {seeds} seeds) | World frame |' in section
+    for ms in (2000, 4000):
+        assert f'| {ms} ms (long, {seeds} seeds) | Pelvis-relative |' in section
+    assert section.count('labels ahead') + section.count('ablation ahead') + section.count(
+        'within the seed spread') == 8

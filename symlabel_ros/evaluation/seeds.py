@@ -22,6 +22,8 @@ from symlabel_ros.evaluation.methods import ABLATION_METHOD, MODEL_METHOD
 from symlabel_ros.tables import markdown_table
 
 FRAMES = (('world', 'World frame'), ('local', 'Pelvis-relative'))
+# The horizons of the paper's claims (labels help most at long horizons), per protocol.
+CLAIM_HORIZONS_MS = {'strided': (560, 1000), 'long': (2000, 4000)}
 
 
 def read_runs(paths: Sequence[Path]) -> Dict[str, List[dict]]:
@@ -87,10 +89,34 @@ def label_table(reports: Sequence[dict]) -> List[str]:
                            'precision'], rows, 'lrrrr')
 
 
+def _claim_order(item) -> int:
+    order = list(CLAIM_HORIZONS_MS)
+    return order.index(item[0]) if item[0] in order else len(order)
+
+
+def verdict_table(runs: Dict[str, List[dict]]) -> List[str]:
+    """One row per claim horizon and frame: both means, the mean gain, the verdict."""
+    rows = []
+    for protocol, reports in sorted(runs.items(), key=_claim_order):
+        horizons = reports[0]['horizons_ms']
+        for ms in CLAIM_HORIZONS_MS.get(protocol, horizons):
+            h = horizons.index(ms)
+            for frame, title in FRAMES:
+                model, ablation = (np.mean([r['methods'][m][frame][h] for r in reports])
+                                   for m in (MODEL_METHOD, ABLATION_METHOD))
+                gain = gains(reports, frame)[:, h]
+                rows.append([f'{ms} ms ({protocol}, {len(reports)} seeds)', title,
+                             f'{model:.1f}', f'{ablation:.1f}', f'{gain.mean():+.1f}',
+                             verdict(gain)])
+    return markdown_table(['horizon', 'frame', 'labels mm', 'no labels mm', 'mean gain %',
+                           'verdict'], rows, 'llrrrl')
+
+
 def report(runs: Dict[str, List[dict]]) -> str:
     """Make the Markdown of every protocol's comparison."""
-    lines = ['# Labels against no labels over seeds']
-    for protocol, reports in runs.items():
+    lines = ['# Labels against no labels over seeds', '', '## Verdict', '']
+    lines += verdict_table(runs)
+    for protocol, reports in sorted(runs.items(), key=_claim_order):
         lines += ['', f'## Protocol {protocol}: {reports[0]["windows"]} windows, '
                   f'{len(reports)} seeds', '',
                   'Gains per seed in the order ' + ', '.join(r['file'] for r in reports) + '.']
