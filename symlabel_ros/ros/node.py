@@ -118,7 +118,8 @@ RUN_TIME_PARAMETERS = (
     ('predict_every', 1, 'forecast every n-th new 50 Hz frame', (1, 50)),
     ('publish_markers', True, 'publish RViz markers on ~/markers', None),
 )
-WARMUP_DESCRIPTION = 'frames f_G re-estimates before forecasting'
+WARMUP_DESCRIPTION = ('frames f_G re-estimates before forecasting; the model was trained with '
+                      'its default, and other values forecast worse')
 
 
 class StartupError(RuntimeError):
