@@ -287,7 +287,8 @@ def _over_seeds(seed_jsons) -> str:
             'identically with several seeds (README, Model: labels against no labels over '
             'seeds), each pair evaluated on the test split; a gain counts only where every '
             'seed agrees on its sign (`python -m symlabel_ros.evaluation.seeds '
-            'results/seeds/*.json`, results/seeds.md).\n\n'
+            'results/eval.json results/eval_long.json results/seeds/*.json`: seed 0 is the '
+            "bundled pair's report; results/seeds.md).\n\n"
             + '\n'.join(seeds.verdict_table(runs)))
 
 
