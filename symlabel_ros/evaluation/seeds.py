@@ -43,10 +43,14 @@ def read_runs(paths: Sequence[Path]) -> Dict[str, List[dict]]:
     return runs
 
 
+def errors(reports: Sequence[dict], method: str, frame: str) -> np.ndarray:
+    """Return a method's MPJPE [seeds, horizons] in one frame."""
+    return np.array([r['methods'][method][frame] for r in reports])
+
+
 def gains(reports: Sequence[dict], frame: str) -> np.ndarray:
     """Percent of the ablation's error the labels save, [seeds, horizons]."""
-    model = np.array([r['methods'][MODEL_METHOD][frame] for r in reports])
-    ablation = np.array([r['methods'][ABLATION_METHOD][frame] for r in reports])
+    model, ablation = (errors(reports, m, frame) for m in (MODEL_METHOD, ABLATION_METHOD))
     return 100.0 * (ablation - model) / ablation
 
 
@@ -65,8 +69,7 @@ def _mean_range(values: np.ndarray) -> str:
 
 def error_table(reports: Sequence[dict], frame: str) -> List[str]:
     """Per horizon: both errors over the seeds, each seed's gain, their mean, the verdict."""
-    model = np.array([r['methods'][MODEL_METHOD][frame] for r in reports])
-    ablation = np.array([r['methods'][ABLATION_METHOD][frame] for r in reports])
+    model, ablation = (errors(reports, m, frame) for m in (MODEL_METHOD, ABLATION_METHOD))
     gain = gains(reports, frame)
     rows = [[ms, _mean_range(model[:, h]), _mean_range(ablation[:, h]),
              ' / '.join(f'{g:+.1f}' for g in gain[:, h]), f'{gain[:, h].mean():+.1f}',
@@ -102,7 +105,7 @@ def verdict_table(runs: Dict[str, List[dict]]) -> List[str]:
         for ms in CLAIM_HORIZONS_MS.get(protocol, horizons):
             h = horizons.index(ms)
             for frame, title in FRAMES:
-                model, ablation = (np.mean([r['methods'][m][frame][h] for r in reports])
+                model, ablation = (errors(reports, m, frame)[:, h].mean()
                                    for m in (MODEL_METHOD, ABLATION_METHOD))
                 gain = gains(reports, frame)[:, h]
                 rows.append([f'{ms} ms ({protocol}, {len(reports)} seeds)', title,
