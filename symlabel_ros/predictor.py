@@ -19,12 +19,11 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 import torch
 
-from symlabel_ros import labels as label_schemes
 from symlabel_ros.body import forecast_to_world, PersonFrame
 from symlabel_ros.engines.numpy_net import NumpyNet
 from symlabel_ros.engines.process import InferenceProcess
 from symlabel_ros.model.model_file import BUNDLED_MODEL, from_storable, load_network, \
-    ModelFileError
+    ModelFileError, stored_label_scheme
 from symlabel_ros.model.network import SymLabelNet
 from symlabel_ros.resample import DT
 from symlabel_ros.skeleton import NUM_JOINTS
@@ -77,8 +76,7 @@ class Predictor:
         self.history_frames = int(meta['history_frames'])
         self.default_warmup = int(meta['default_warmup'])
         self.label_names = tuple(meta['label_names'])
-        self.label_scheme = label_schemes.LabelScheme.from_state(
-            from_storable(meta['label_scheme']))
+        self.label_scheme = stored_label_scheme(meta)
 
     @classmethod
     def load(cls, path: Optional[str] = None, device: str = 'cpu',

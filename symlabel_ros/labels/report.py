@@ -3,6 +3,7 @@
 """The share of each label per action folder (``python -m symlabel_ros.labels``)."""
 
 import argparse
+from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
@@ -70,10 +71,9 @@ def common_labels(sequences, scheme: LabelScheme, least: float = 0.05) -> List[s
 
 def model_scheme(path) -> LabelScheme:
     """Return the label scheme stored in a model file (k-means clusters fitted in training)."""
-    from pathlib import Path
-
-    from symlabel_ros.model.model_file import from_storable, read_model_file
-    return LabelScheme.from_state(from_storable(read_model_file(Path(path))['label_scheme']))
+    # Imported here: the model file needs torch, which no other report of labels does.
+    from symlabel_ros.model.model_file import read_model_file, stored_label_scheme
+    return stored_label_scheme(read_model_file(Path(path)))
 
 
 def main(argv=None) -> int:

@@ -17,6 +17,7 @@ import numpy as np
 import torch
 
 from symlabel_ros.body import REFERENCE_BONES
+from symlabel_ros.labels import LabelScheme
 from symlabel_ros.model.network import NetConfig, SymLabelNet
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_NAMES
@@ -56,6 +57,11 @@ def from_storable(value):
     if isinstance(value, dict):
         return {k: from_storable(v) for k, v in value.items()}
     return value
+
+
+def stored_label_scheme(data: dict) -> LabelScheme:
+    """Return the label scheme a model file's contents hold (the inverse of saving it)."""
+    return LabelScheme.from_state(from_storable(data['label_scheme']))
 
 
 def weights_checksum(state_dict: dict) -> str:
