@@ -10,6 +10,7 @@ VENV := .venv
 VENV_ABS := $(abspath $(VENV))
 BIN := $(VENV)/bin
 DATA ?= ../shared/data/cmu_mocap
+ABLATION := symlabel_ros/models/no_labels.pt
 
 # The environment every ROS-facing command runs in: DDS discovery stays on this host,
 # ament_index_python finds the packages installed in the venv (ours included).
@@ -124,11 +125,16 @@ soak: venv
 		--json results/soak.json --markdown results/soak.md
 
 # The bundled model and its ablation without labels, side by side (one core each); the
-# model's f_F is then trained again on top of it (stage label_forecaster, f_L and f_G frozen).
+# model's f_F is then trained again on top of it (stage label_forecaster, f_L and f_G
+# frozen), then f_G of both (stage pose_generator: the same 4 epochs for each).
 train: venv
 	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml) & main=$$!; \
-	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml & ablation=$$!; \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml && \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml) & main=$$!; \
+	($(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml && \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
+	   --init $(ABLATION) --output $(ABLATION) \
+	   --checkpoint checkpoints/pose_generator_no_labels.pt) & ablation=$$!; \
 	wait $$main && wait $$ablation
 
 eval: venv

@@ -88,22 +88,37 @@ def _schedule(info: dict, predictor: Predictor) -> str:
 def _stage(stage: dict) -> str:
     """Describe a stage trained on top of the model above (``symlabel_train --stage``)."""
     cfg = stage['config']
-    past = "f_L's argmax" if cfg['forecaster_past'] == 'labeler' else 'the ground truth'
     figures = ', '.join(f'{k} {v:.3f}' for k, v in stage['validation'].items())
     data = 'train and validation files' if cfg['train_on_validation'] else 'train files'
     seen = 'validation, then part of training' if cfg['train_on_validation'] else 'validation'
+    if stage['stage'] == 'pose_generator':
+        what = ('f_G alone (e_L, e_P and the pose decoder) trained again on the '
+                f'{data} (f_L and f_F frozen)')
+        share = cfg['predicted_label_share']
+        how = ("f_G fed the network's own labels (f_L, then f_F) in "
+               + ('every window' if share >= 1.0 else
+                  f'{share:.0%} of windows, the ground truth in the others'))
+    else:
+        what = f'f_F alone trained again on the {data} (f_L, e_L, e_P and f_G frozen)'
+        how = _forecaster_training(cfg)
+    return (f'- Then stage {stage["stage"]}: {what} from weights '
+            f'{stage["init_weights_sha256"][:12]}, Adam lr {cfg["adam_lr"]} for '
+            f'{cfg["adam_epochs"]} epochs and SGD for {cfg["sgd_epochs"]}, '
+            f'{cfg["steps_per_epoch"]} steps of batch {cfg["batch_size"]} per epoch; {how}; '
+            f'the last epoch is kept ({seen}: {figures}); '
+            f'{stage["wall_time_s"] / 60:.0f} min.')
+
+
+def _forecaster_training(cfg: dict) -> str:
+    """Say what f_F learned from in a label_forecaster stage."""
+    past = "f_L's argmax" if cfg['forecaster_past'] == 'labeler' else 'the ground truth'
     fed = 'label drawn from its softmax' if cfg.get('forecaster_sample') else 'argmax'
     change = (f'; a per-window change / no change cross entropy weighted '
               f'{cfg["change_bce_weight"]}' if cfg.get('change_bce_weight') else '')
-    return (f'- Then stage {stage["stage"]}: f_F alone trained again on the {data} '
-            f'(f_L, e_L, e_P and f_G frozen) from weights {stage["init_weights_sha256"][:12]}'
-            f', Adam lr {cfg["adam_lr"]} for {cfg["adam_epochs"]} epochs and SGD for '
-            f'{cfg["sgd_epochs"]}, {cfg["steps_per_epoch"]} steps of batch '
-            f'{cfg["batch_size"]} per epoch; past labels {past}; the decoder fed its own '
-            f'previous {fed} in {cfg["forecaster_free_share"]:.0%} of windows; windows '
-            f'whose label changes weighted {cfg["transition_weight"]}{change}; label future '
-            f'{cfg["label_future"] or cfg["future"]} frames; the last epoch is kept '
-            f'({seen}: {figures}); {stage["wall_time_s"] / 60:.0f} min.')
+    return (f'past labels {past}; the decoder fed its own previous {fed} in '
+            f'{cfg["forecaster_free_share"]:.0%} of windows; windows whose label changes '
+            f'weighted {cfg["transition_weight"]}{change}; label future '
+            f'{cfg["label_future"] or cfg["future"]} frames')
 
 
 def _body_augmentation(cfg: dict) -> str:

@@ -13,6 +13,8 @@ written every epoch, and ``--resume`` picks it up.
 other networks frozen (``config/train_label_forecaster.yaml``): with f_L's labels as its
 past, the decoder fed its own argmax as at inference, and label changes weighted
 (``forecaster_*``, ``transition_weight``), it stops merely repeating the last label.
+``--stage pose_generator --init MODEL`` then trains f_G alone (e_L, e_P and the pose
+decoder), f_L and f_F frozen, fed the labels that f_F now forecasts.
 """
 
 import argparse
@@ -34,8 +36,10 @@ from symlabel_ros.predictor import Predictor
 from symlabel_ros.resample import RATE_HZ, resample
 
 
-STAGES = ('all', 'label_forecaster')
 LABEL_FORECASTER = 'label_forecaster'
+POSE_GENERATOR = 'pose_generator'
+EVERY_NETWORK = 'all'
+STAGES = (EVERY_NETWORK, LABEL_FORECASTER, POSE_GENERATOR)
 FORECASTER_PAST = ('truth', 'labeler')
 
 
@@ -111,6 +115,8 @@ class TrainConfig:
     # 'all' trains every network from scratch. 'label_forecaster' starts from the model
     # file ``init`` and trains f_F alone: f_L, e_L, e_P and f_G stay frozen, and the label
     # scheme, history and warm-up come from that file; the last epoch is kept.
+    # 'pose_generator' does the same for f_G (e_L, e_P, the pose decoder), f_L and f_F
+    # frozen: f_G learns from the labels of the f_F it will be fed.
     stage: str = 'all'
     init: str = ''
     seed: int = 0
@@ -133,9 +139,9 @@ class TrainConfig:
         """Refuse settings that cannot train, before any data is loaded."""
         if self.stage not in STAGES:
             raise SystemExit(f'unknown stage {self.stage!r}; use one of {", ".join(STAGES)}')
-        if self.stage == LABEL_FORECASTER and not self.init:
-            raise SystemExit(f'stage {LABEL_FORECASTER} needs --init, the model file to '
-                             'start from')
+        if self.stage != EVERY_NETWORK and not self.init:
+            raise SystemExit(f'stage {self.stage} needs --init, the model file to start '
+                             'from')
         if self.forecaster_past not in FORECASTER_PAST:
             raise SystemExit(f'unknown forecaster_past {self.forecaster_past!r}; use one '
                              f'of {", ".join(FORECASTER_PAST)}')
@@ -218,7 +224,7 @@ class WindowSampler:
 
 def generator_labels(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:
     """Labels fed to f_G: ground truth, or for a share of windows the network's own."""
-    if cfg.predicted_label_share <= 0.0:
+    if cfg.predicted_label_share <= 0.0 or not net.cfg.use_labels:
         return ids
     with torch.no_grad():
         observed = net.labeler(inputs).argmax(-1)
@@ -282,7 +288,7 @@ def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):
 
     ``inputs`` are the observed frames as the network sees them (noisy), ``targets``
     the clean frames it should re-estimate (warm-up) and forecast. The
-    label_forecaster stage has f_F's loss alone.
+    label_forecaster stage has f_F's loss alone, the pose_generator stage f_G's.
     """
     if cfg.stage == LABEL_FORECASTER:
         part = forecaster_loss(net, inputs, ids, cfg)
@@ -293,11 +299,10 @@ def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):
     fed = generator_labels(net, inputs, ids_f_g, cfg)
     generated = net.generator(inputs, onehot if fed is ids_f_g else net.onehot(fed),
                               cfg.future, w)
-    parts = {
-        'pose': pose_loss(generated, targets[:, t - w:t + cfg.future]),
-        'f_L': label_loss(net.labeler(inputs), ids[:, :t]),
-        'f_F': forecaster_loss(net, inputs, ids, cfg),
-    }
+    parts = {'pose': pose_loss(generated, targets[:, t - w:t + cfg.future])}
+    if cfg.stage != POSE_GENERATOR:
+        parts['f_L'] = label_loss(net.labeler(inputs), ids[:, :t])
+        parts['f_F'] = forecaster_loss(net, inputs, ids, cfg)
     return sum(parts.values()), {k: v.item() for k, v in parts.items()}
 
 
@@ -379,12 +384,13 @@ class WeightAverage:
 
 
 def trainable(net: SymLabelNet, cfg: TrainConfig) -> list:
-    """Return the parameters the stage trains; the label_forecaster stage freezes the rest."""
-    if cfg.stage != LABEL_FORECASTER:
+    """Return the parameters the stage trains; a stage on a model file freezes the rest."""
+    if cfg.stage == EVERY_NETWORK:
         return list(net.parameters())
-    for module in (net.labeler, net.generator):
-        module.requires_grad_(False)
-    return list(net.forecaster.parameters())
+    trained = net.forecaster if cfg.stage == LABEL_FORECASTER else net.generator
+    for module in (net.labeler, net.forecaster, net.generator):
+        module.requires_grad_(module is trained)
+    return list(trained.parameters())
 
 
 def make_optimizer(net, cfg: TrainConfig, epoch: int):
@@ -398,11 +404,11 @@ def initial_model(cfg: TrainConfig, train_seqs):
     Return the network, label scheme, training record and settings the run starts from.
 
     Stage 'all': a new network, a scheme made (fitted) on the training sequences, no
-    record, ``cfg`` itself. Stage label_forecaster: network, scheme and record from the
+    record, ``cfg`` itself. Stages on a model file: network, scheme and record from the
     model file ``cfg.init``, and ``cfg`` with the file's sizes, label scheme and warm-up
     (so that the stage's record says what the file holds).
     """
-    if cfg.stage != LABEL_FORECASTER:
+    if cfg.stage == EVERY_NETWORK:
         scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
                                                   k=cfg.clusters, seed=cfg.seed)
         return SymLabelNet(cfg.net_config(len(scheme.label_names))), scheme, None, cfg
@@ -411,7 +417,7 @@ def initial_model(cfg: TrainConfig, train_seqs):
         raise SystemExit(f'{cfg.init} observes {base.history_frames} frames, the stage '
                          f'{cfg.history}: set history to {base.history_frames}')
     net = base.net.cfg
-    if not net.use_labels:
+    if cfg.stage == LABEL_FORECASTER and not net.use_labels:
         raise SystemExit(f'{cfg.init} was trained without labels: its f_G ignores f_F')
     done = [s for s in base.training_info.get('stages', []) if s['stage'] == cfg.stage]
     if done:
@@ -497,7 +503,7 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
               + (f' (last step: mean {last_step["mpjpe_mean_mm"]:.1f} mm)' if last_step else '')
               + f' | {time.time() - epoch_start:.0f} s/epoch, {time.time() - started:.0f} s',
               flush=True)
-        if (best is None or cfg.train_on_validation or cfg.stage == LABEL_FORECASTER
+        if (best is None or cfg.train_on_validation or cfg.stage != EVERY_NETWORK
                 or metrics['mpjpe_mean_mm'] < best['metrics']['mpjpe_mean_mm']):
             best = {'epoch': epoch, 'metrics': metrics,
                     'net': {k: v.clone() for k, v in kept.state_dict().items()}}

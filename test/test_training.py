@@ -203,6 +203,35 @@ def test_label_forecaster_stage_trains_f_F_alone_on_a_model_file(cmu_root, tmp_p
     assert len(record['history']) == 2 and 'transition_recall' in record['validation']
 
 
+@pytest.mark.parametrize('use_labels', [True, False])
+def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_path, capsys,
+                                                               use_labels):
+    torch.manual_seed(0)
+    base = tmp_path / 'base.pt'
+    training.train(training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1,
+                                        sgd_epochs=0, steps_per_epoch=1, output=str(base),
+                                        use_labels=use_labels,
+                                        checkpoint=str(tmp_path / 'base_ck.pt')))
+    stage = training.TrainConfig(**TINY, data=str(cmu_root), stage='pose_generator',
+                                 init=str(base), adam_epochs=1, sgd_epochs=0,
+                                 steps_per_epoch=2, adam_lr=1e-2, predicted_label_share=1.0,
+                                 output=str(tmp_path / 'f_G.pt'),
+                                 checkpoint=str(tmp_path / 'f_G_ck.pt'))
+    training.train(stage)
+    assert 'stage pose_generator from' in capsys.readouterr().out
+    before = Predictor.load(base).net.state_dict()
+    after = Predictor.load(tmp_path / 'f_G.pt')
+    for name, value in after.net.state_dict().items():
+        assert torch.equal(value, before[name]) != name.startswith('generator.'), name
+    (record,) = after.training_info['stages']
+    assert record['stage'] == 'pose_generator' and set(record['history'][0]) >= {'pose'}
+    assert 'f_F' not in record['history'][0]   # f_L and f_F are not trained, nor scored
+    # The stage refuses a file that went through it, as the f_F stage does.
+    again = training.TrainConfig(**{**vars(stage), 'init': str(tmp_path / 'f_G.pt')})
+    with pytest.raises(SystemExit, match='already went through stage pose_generator'):
+        training.train(again)
+
+
 def test_forecaster_loss_options(cmu_root):
     torch.manual_seed(0)
     sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'soccer']
