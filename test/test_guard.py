@@ -8,6 +8,7 @@ A probe plays the forecaster: it publishes forecast clouds (the layout of the no
 perfectly, and records what the guard publishes.
 """
 
+import signal
 import subprocess
 import sys
 import time
@@ -30,9 +31,9 @@ SPEED, START_X, RATE = 1.4, 4.0, 30.0
 TIMES = np.arange(0, 51) * 0.02        # t = 0 (the current pose) up to 1 s ahead
 
 
-def _start_guard(**parameters):
+def _start_guard(name='symlabel_guard', topic='/probe/forecast', **parameters):
     command = [sys.executable, '-m', 'symlabel_ros.ros.guard', '--ros-args',
-               '-r', 'forecast:=/probe/forecast',
+               '-r', f'__node:={name}', '-r', f'forecast:={topic}',
                '-p', f'spheres:={SPHERE}', '-p', 'frame_id:=map']
     for name, value in parameters.items():
         command += ['-p', f'{name}:={value}']
@@ -175,3 +176,30 @@ def test_help_lists_parameters_without_starting():
     for name in ('stop_distance', 'slow_distance', 'lookahead', 'stale_timeout',
                  'stale_speed_scale', 'spheres', 'capsules', 'robot_links'):
         assert name in out.stdout
+
+
+def test_ctrl_c_while_forecasts_arrive_exits_cleanly():
+    """Ctrl-C lands while forecasts are being assessed and published: exit 0, no traceback."""
+    import rclpy
+    topic = '/interrupted/forecast'
+    for attempt in range(10):
+        process = _start_guard(name='symlabel_guard_interrupted', topic=topic)
+        with ros_context(DOMAIN) as context:
+            node = rclpy.create_node('interrupter', context=context)
+            publisher = node.create_publisher(PointCloud2, topic, QoSProfile(depth=5))
+            start = time.monotonic()
+            while publisher.get_subscription_count() == 0:
+                assert time.monotonic() - start < 60.0, 'the guard did not come up'
+                time.sleep(0.05)
+            cloud = _cloud(3.0, node.get_clock().now().nanoseconds * 1e-9, persons=64)
+            start, interrupted = time.monotonic(), False
+            while time.monotonic() - start < 0.6:   # about 500 forecasts a second
+                publisher.publish(cloud)
+                if not interrupted and time.monotonic() - start > 0.3:
+                    process.send_signal(signal.SIGINT)   # once, as Ctrl-C does
+                    interrupted = True
+                time.sleep(0.002)
+            node.destroy_node()
+        output, _ = process.communicate(timeout=30)
+        assert 'Traceback' not in output, f'attempt {attempt}: {output}'
+        assert process.returncode == 0, f'attempt {attempt}: {output}'

@@ -281,6 +281,12 @@ def main(args=None) -> int:
     except (GeometryError, ValueError) as error:
         print(f'[FATAL] symlabel_guard: {error}', file=sys.stderr)
         return 1
+    except Exception:
+        # Ctrl-C while a message is taken or a callback publishes: the signal handler has
+        # shut the context down under it (rclpy raises RCLError or RuntimeError). That is
+        # the shutdown, not a fault.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

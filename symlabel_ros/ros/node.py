@@ -519,6 +519,12 @@ def main(args=None) -> int:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # Ctrl-C while a message is taken or a callback publishes: the signal handler has
+        # shut the context down under it (rclpy raises RCLError or RuntimeError). That is
+        # the shutdown, not a fault.
+        if rclpy.ok():
+            raise
     finally:
         # Ctrl-C under ros2 launch arrives twice (the terminal signals the process group,
         # launch forwards another): the second must not cut the clean-up short and leave
