@@ -16,7 +16,9 @@ forecaster fed with skeletons in the robot's frame).
 """
 
 import math
+import signal
 import sys
+import threading
 from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -27,6 +29,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import Float64, String
 from visualization_msgs.msg import Marker, MarkerArray
@@ -271,22 +274,21 @@ def main(args=None) -> int:
     if any(a in ('-h', '--help') for a in (args or sys.argv[1:])):
         print(usage())
         return 0
-    rclpy.init(args=args)
+    # SIGINT only asks the loop to stop: rclpy's own handler would raise KeyboardInterrupt
+    # wherever the guard is, even inside rclpy's taking of a message, and crash it there.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
     node = None
     try:
         node = GuardNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not stop.is_set():
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except ExternalShutdownException:
         pass
     except (GeometryError, ValueError) as error:
         print(f'[FATAL] symlabel_guard: {error}', file=sys.stderr)
         return 1
-    except Exception:
-        # Ctrl-C while a message is taken or a callback publishes: the signal handler has
-        # shut the context down under it (rclpy raises RCLError or RuntimeError). That is
-        # the shutdown, not a fault.
-        if rclpy.ok():
-            raise
     finally:
         if node is not None:
             node.destroy_node()
