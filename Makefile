@@ -10,6 +10,7 @@ VENV := .venv
 VENV_ABS := $(abspath $(VENV))
 BIN := $(VENV)/bin
 DATA ?= ../shared/data/cmu_mocap
+MODEL := symlabel_ros/models/default.pt
 ABLATION := symlabel_ros/models/no_labels.pt
 
 # The environment every ROS-facing command runs in: DDS discovery stays on this host,
@@ -140,17 +141,17 @@ train: venv
 eval: venv
 	@mkdir -p results
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test \
-		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--model $(MODEL) --ablation $(ABLATION) \
 		--json results/eval.json --markdown results/eval.md \
 		--plot results/eval_errors.png --examples results/eval_examples.png
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
-		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--model $(MODEL) --ablation $(ABLATION) \
 		--json results/eval_long.json --markdown results/eval_long.md
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol robust \
-		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--model $(MODEL) --ablation $(ABLATION) \
 		--json results/eval_robust.json --markdown results/eval_robust.md
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol collision \
-		--model symlabel_ros/models/default.pt --ablation symlabel_ros/models/no_labels.pt \
+		--model $(MODEL) --ablation $(ABLATION) \
 		--json results/eval_collision.json --markdown results/eval_collision.md
 
 model-card: venv

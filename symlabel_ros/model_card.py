@@ -16,6 +16,7 @@ from symlabel_ros import dataset, labels
 from symlabel_ros.evaluation import markdown, robust_markdown, seeds
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 from symlabel_ros.tables import markdown_table
+from symlabel_ros.training import POSE_GENERATOR
 
 ACKNOWLEDGEMENT = ('The data used in this project was obtained from mocap.cs.cmu.edu. '
                    'The database was created with funding from NSF EIA-0196217.')
@@ -91,7 +92,7 @@ def _stage(stage: dict) -> str:
     figures = ', '.join(f'{k} {v:.3f}' for k, v in stage['validation'].items())
     data = 'train and validation files' if cfg['train_on_validation'] else 'train files'
     seen = 'validation, then part of training' if cfg['train_on_validation'] else 'validation'
-    if stage['stage'] == 'pose_generator':
+    if stage['stage'] == POSE_GENERATOR:
         what = ('f_G alone (e_L, e_P and the pose decoder) trained again on the '
                 f'{data} (f_L and f_F frozen)')
         share = cfg['predicted_label_share']

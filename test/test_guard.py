@@ -181,16 +181,17 @@ def test_help_lists_parameters_without_starting():
 def test_ctrl_c_while_forecasts_arrive_exits_cleanly():
     """Ctrl-C lands while forecasts are being assessed and published: exit 0, no traceback."""
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     topic = '/interrupted/forecast'
     for attempt in range(10):
         process = _start_guard(name='symlabel_guard_interrupted', topic=topic)
         with ros_context(DOMAIN) as context:
             node = rclpy.create_node('interrupter', context=context)
+            executor = SingleThreadedExecutor(context=context)
+            executor.add_node(node)
             publisher = node.create_publisher(PointCloud2, topic, QoSProfile(depth=5))
-            start = time.monotonic()
-            while publisher.get_subscription_count() == 0:
-                assert time.monotonic() - start < 60.0, 'the guard did not come up'
-                time.sleep(0.05)
+            assert spin_until(executor, lambda: publisher.get_subscription_count() > 0, 60.0), \
+                'the guard did not come up'
             cloud = _cloud(3.0, node.get_clock().now().nanoseconds * 1e-9, persons=64)
             start, interrupted = time.monotonic(), False
             while time.monotonic() - start < 0.6:   # about 500 forecasts a second
@@ -199,6 +200,7 @@ def test_ctrl_c_while_forecasts_arrive_exits_cleanly():
                     process.send_signal(signal.SIGINT)   # once, as Ctrl-C does
                     interrupted = True
                 time.sleep(0.002)
+            executor.shutdown()
             node.destroy_node()
         output, _ = process.communicate(timeout=30)
         assert 'Traceback' not in output, f'attempt {attempt}: {output}'
