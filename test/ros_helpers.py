@@ -23,7 +23,7 @@ from symlabel_ros.bench.motion import continued  # noqa: F401 (the tests' import
 from symlabel_ros.resample import resample
 from symlabel_ros.ros import messages, node_process
 from symlabel_ros.ros.node_process import (  # noqa: F401 (the tests' imports)
-    NODE, OUTPUTS, spin_until, START_TIMEOUT)
+    NODE, OUTPUTS, spin_until, START_TIMEOUT, STOP_TIMEOUT)
 
 INPUT = '/probe/skeletons'
 REPOSITORY = Path(__file__).resolve().parents[1]

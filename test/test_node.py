@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_diagnostics,
                          node_command, NodeProcess, pose_array_ticks, Probe, ros_context,
-                         ros_env, START_TIMEOUT)
+                         ros_env, START_TIMEOUT, STOP_TIMEOUT)
 from visualization_msgs.msg import Marker
 
 from symlabel_ros.pipeline import stamp_seconds
@@ -372,3 +372,31 @@ def test_ctrl_c_at_any_moment_of_start_up_ends_without_a_traceback(delay):
         assert 'cannot start: interrupted' in output
     else:
         assert process.returncode == 0 and 'forecasting' in output
+
+
+def _interrupting(ticks, process, at: int):
+    """Yield the ticks, with one SIGINT (as Ctrl-C sends it) to ``process`` before tick ``at``."""
+    for i, batch in enumerate(ticks):
+        if i == at:
+            process.send_signal(signal.SIGINT)
+        yield batch
+
+
+def test_ctrl_c_while_input_streams_exits_cleanly(cmu_root):
+    """Ctrl-C lands while skeletons are taken and forecasts published: exit 0, no traceback."""
+    walk = continued(cmu_motion(cmu_root, WALK, 50.0), 150)
+    ticks = k4a_ticks({b: walk + [0.0, 1.5 * b, 0.0] for b in range(8)}, 50.0, STAMP0)
+    for attempt in range(4):
+        with ros_context(domain(2)) as context:
+            node = NodeProcess(domain(2), PARAMETERS)
+            probe = Probe(context, input_type('k4a_markers'))
+            try:
+                probe.wait_for_node(node)
+                # 8 persons at 500 messages a second: the signal lands amid takes.
+                probe.publish_paced(_interrupting(ticks, node.process, 100), 500.0)
+                node.process.wait(STOP_TIMEOUT)
+            finally:
+                exit_code, output = node.stop(), node.output()
+                probe.close()
+        assert 'Traceback' not in output, f'attempt {attempt}: {output}'
+        assert exit_code == 0, f'attempt {attempt}: {output}'

@@ -16,9 +16,7 @@ forecaster fed with skeletons in the robot's frame).
 """
 
 import math
-import signal
 import sys
-import threading
 from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -26,7 +24,7 @@ from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
@@ -39,6 +37,8 @@ from symlabel_ros.collision import assess, Assessment, GeometryError, GuardLimit
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.parameters import descriptor
+from symlabel_ros.ros.stop_request import ignore_requests, spin_until_stopped, \
+    stop_requests
 
 # name, default, description, range; every one changes at run time.
 PARAMETERS = (
@@ -274,26 +274,25 @@ def main(args=None) -> int:
     if any(a in ('-h', '--help') for a in (args or sys.argv[1:])):
         print(usage())
         return 0
-    # SIGINT only asks the loop to stop: rclpy's own handler would raise KeyboardInterrupt
-    # wherever the guard is, even inside rclpy's taking of a message, and crash it there.
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stop = stop_requests()  # rclpy's handlers off: see stop_request
     node = None
+    executor = SingleThreadedExecutor()
     try:
         node = GuardNode()
-        while not stop.is_set():
-            rclpy.spin_once(node, timeout_sec=0.1)
+        executor.add_node(node)
+        spin_until_stopped(executor, stop)
     except ExternalShutdownException:
         pass
     except (GeometryError, ValueError) as error:
         print(f'[FATAL] symlabel_guard: {error}', file=sys.stderr)
         return 1
     finally:
+        ignore_requests()
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
     return 0
 
 

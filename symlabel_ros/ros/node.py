@@ -31,6 +31,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
@@ -40,6 +41,8 @@ from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
+from symlabel_ros.ros.stop_request import ignore_requests, spin_until_stopped, \
+    stop_requests
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason
 
@@ -496,40 +499,32 @@ def main(args=None) -> int:
     if '-h' in own or '--help' in own:
         print(usage())
         return 0
+    # Ctrl-C while the model loads raises KeyboardInterrupt (Python's handler), once the
+    # node runs it only requests the stop (stop_request: rclpy's handlers stay off).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except rclpy_implementation.RCLError as error:  # e.g. a --params-file that is missing
         print(f'[FATAL] [symlabel]: cannot start: {str(error).split(", at ")[0]}',
               file=sys.stderr)
         return 1
     try:
         node = SymlabelNode()
+        stop = stop_requests()
     except (StartupError, ModelFileError, ParameterException, KeyboardInterrupt,
-            rclpy_implementation.RCLError, ExternalShutdownException) as error:
-        # Ctrl-C while the model loads: rclpy's handler shuts the context down, and the
-        # node's next rclpy call fails (or KeyboardInterrupt arrives directly).
-        reason = error if rclpy.ok() and not isinstance(error, KeyboardInterrupt) \
-            else 'interrupted'
+            rclpy_implementation.RCLError) as error:
+        reason = 'interrupted' if isinstance(error, KeyboardInterrupt) else error
         rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {reason}')
-        rclpy.try_shutdown()
+        rclpy.try_shutdown()  # destroys a node built before the interrupt, too
         return 1
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        spin_until_stopped(executor, stop)
+    except ExternalShutdownException:
         pass
-    except Exception:
-        # Ctrl-C while a message is taken or a callback publishes: the signal handler has
-        # shut the context down under it (rclpy raises RCLError or RuntimeError). That is
-        # the shutdown, not a fault.
-        if rclpy.ok():
-            raise
     finally:
-        # Ctrl-C under ros2 launch arrives twice (the terminal signals the process group,
-        # launch forwards another): the second must not cut the clean-up short and leave
-        # the inference process behind.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        ignore_requests()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -3,9 +3,9 @@
 """
 Entry point of ``symlabel_node``: Ctrl-C at any moment of start-up ends it quietly.
 
-The node's imports (torch, rclpy) take seconds, long before rclpy's own signal handling
-is in place; Python's default handler would print a traceback from whichever import was
-running. This module imports nothing heavy until its handler is set.
+The node's imports (torch, rclpy) take seconds, long before the node's own signal
+handling is in place; Python's default handler would print a traceback from whichever
+import was running. This module imports nothing heavy until its handler is set.
 """
 
 import signal
@@ -23,9 +23,7 @@ def main(args=None) -> int:
     """Run the node (``symlabel_ros.ros.node.main``) with Ctrl-C handled during imports."""
     signal.signal(signal.SIGINT, _interrupted)
     from symlabel_ros.ros import node  # noqa: I100 (after the handler, on purpose)
-    # From here node.main handles Ctrl-C (KeyboardInterrupt; rclpy chains to this one).
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    return node.main(args)
+    return node.main(args)  # sets its own handlers
 
 
 if __name__ == '__main__':
