@@ -504,9 +504,11 @@ def main(args=None) -> int:
     signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except rclpy_implementation.RCLError as error:  # e.g. a --params-file that is missing
-        print(f'[FATAL] [symlabel]: cannot start: {str(error).split(", at ")[0]}',
-              file=sys.stderr)
+    except (rclpy_implementation.RCLError, KeyboardInterrupt) as error:
+        # RCLError: e.g. a --params-file that is missing
+        reason = 'interrupted' if isinstance(error, KeyboardInterrupt) else \
+            str(error).split(', at ')[0]
+        print(f'[FATAL] [symlabel]: cannot start: {reason}', file=sys.stderr)
         return 1
     try:
         node = SymlabelNode()
