@@ -127,7 +127,7 @@ soak: venv
 
 # The bundled model and its ablation without labels, side by side (one core each); the
 # model's f_F is then trained again on top of it (stage label_forecaster, f_L and f_G
-# frozen), then f_G of both (stage pose_generator: the same 4 epochs for each).
+# frozen), then f_G of both (stage pose_generator: the same 12 epochs for each).
 train: venv
 	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml && \
 	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml && \

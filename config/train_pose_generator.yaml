@@ -10,10 +10,12 @@ checkpoint: checkpoints/pose_generator.pt
 history: 50
 future: 50
 batch_size: 64
-adam_epochs: 4
+# 12 epochs at 3e-4, chosen on validation over 4 epochs at 1e-4 (README, Model: the pose
+# generator).
+adam_epochs: 12
 sgd_epochs: 0
 steps_per_epoch: 150
-adam_lr: 0.0001
+adam_lr: 0.0003
 sgd_lr: 0.0001
 # The windows and augmentation of config/train.yaml.
 speeds: [0.85, 1.0, 1.15]
