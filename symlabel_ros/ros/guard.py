@@ -24,7 +24,6 @@ from geometry_msgs.msg import PoseArray
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
@@ -37,8 +36,7 @@ from symlabel_ros.collision import assess, Assessment, GeometryError, GuardLimit
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.parameters import descriptor
-from symlabel_ros.ros.stop_request import ignore_requests, spin_until_stopped, \
-    stop_requests
+from symlabel_ros.ros.stop_request import run_until_stopped, stop_requests
 
 # name, default, description, range; every one changes at run time.
 PARAMETERS = (
@@ -276,23 +274,12 @@ def main(args=None) -> int:
         return 0
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = stop_requests()  # rclpy's handlers off: see stop_request
-    node = None
-    executor = SingleThreadedExecutor()
     try:
-        node = GuardNode()
-        executor.add_node(node)
-        spin_until_stopped(executor, stop)
-    except ExternalShutdownException:
-        pass
+        run_until_stopped(GuardNode(), stop)
     except (GeometryError, ValueError) as error:
         print(f'[FATAL] symlabel_guard: {error}', file=sys.stderr)
+        rclpy.try_shutdown()  # destroys a node refused while it was built, too
         return 1
-    finally:
-        ignore_requests()
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
     return 0
 
 

@@ -27,7 +27,6 @@ from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
@@ -41,8 +40,7 @@ from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
-from symlabel_ros.ros.stop_request import ignore_requests, spin_until_stopped, \
-    stop_requests
+from symlabel_ros.ros.stop_request import run_until_stopped, stop_requests
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason
 
@@ -519,17 +517,7 @@ def main(args=None) -> int:
         rclpy.logging.get_logger('symlabel').fatal(f'cannot start: {reason}')
         rclpy.try_shutdown()  # destroys a node built before the interrupt, too
         return 1
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        spin_until_stopped(executor, stop)
-    except ExternalShutdownException:
-        pass
-    finally:
-        ignore_requests()
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_until_stopped(node, stop)
     return 0
 
 

@@ -13,7 +13,9 @@ set a flag: the callback in progress finishes, then the spin loop ends.
 import signal
 import threading
 
-from rclpy.executors import Executor
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
 
 # How often the spin loop looks at the flag when no callback is ready.
 SPIN_PERIOD_S = 0.1
@@ -40,7 +42,17 @@ def ignore_requests() -> None:
         signal.signal(signum, signal.SIG_IGN)
 
 
-def spin_until_stopped(executor: Executor, stop: threading.Event) -> None:
-    """Run ``executor``'s callbacks until ``stop`` is set."""
-    while not stop.is_set():
-        executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+def run_until_stopped(node: Node, stop: threading.Event) -> None:
+    """Run ``node``'s callbacks until ``stop`` is set, then destroy it and shut rclpy down."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+    except ExternalShutdownException:
+        pass
+    finally:
+        ignore_requests()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
