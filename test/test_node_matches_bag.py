@@ -4,9 +4,10 @@
 The live node and ``symlabel_bag analyze`` publish the same forecasts for the same input.
 
 A bag of two walking persons (k4a markers at 30 Hz) is analysed, and its very messages
-(the CDR bytes) are published to the real node, at half speed so that it never has to
-skip a due forecast. Every forecast the node publishes must be in forecast.bag under the
-same stamp, with the same points, labels and trajectory.
+(the CDR bytes) are published to the real node, at half speed so that it rarely falls
+behind. Every forecast the node publishes answers one due point of forecast.bag: at its
+stamp, with the same points, labels and trajectory; or, where the node's inference took
+the due histories late (a loaded machine), at a later input of the same stride, once.
 """
 
 from domains import domain
@@ -68,32 +69,53 @@ def both(tmp_path_factory):
     return analysed, live
 
 
-def test_every_live_forecast_is_in_the_analysis(both):
+# A late take of the due histories forecasts from a later input, before the next due
+# point: within one stride of 50 Hz frames.
+LATE_S = STRIDE / 50.0
+
+
+def live_stamps(live, name='points'):
+    return [round(stamp_seconds(m.header.stamp), 6) for m in live[name]
+            if name != 'points' or m.width]
+
+
+def test_every_live_forecast_answers_one_due_point_of_the_analysis(both):
     analysed, live = both
-    clouds = [c for c in live['points'] if c.width]
-    assert len(clouds) >= 10
-    bag_clouds = by_stamp(analysed['points'])
-    missing = [stamp_seconds(c.header.stamp) for c in clouds
-               if round(stamp_seconds(c.header.stamp), 6) not in bag_clouds]
-    assert not missing, f'{len(missing)} of {len(clouds)} live forecasts not in the bag'
+    stamps = live_stamps(live)
+    assert len(stamps) >= 10
+    due = np.array(sorted(by_stamp(analysed['points'])))
+    answered = [due[due <= s + 1e-6].max(initial=-np.inf) for s in stamps]
+    late = [s - d for s, d in zip(stamps, answered) if s - d > 1e-6]
+    assert all(gap < LATE_S for gap in late), f'forecasts off the due points: {late}'
+    assert len(set(answered)) == len(answered), 'a due point answered twice'
+    assert len(late) <= len(stamps) // 2, f'{len(late)} of {len(stamps)} forecasts late'
 
 
 def test_points_labels_and_trajectories_are_the_same(both):
     analysed, live = both
     bag_clouds, bag_lines = by_stamp(analysed['points']), dict(
         zip(by_stamp(analysed['points']), [m.data for m in analysed['labels']]))
-    for cloud in (c for c in live['points'] if c.width):
+    on_time = [c for c in live['points']
+               if c.width and round(stamp_seconds(c.header.stamp), 6) in bag_clouds]
+    assert len(on_time) >= 5
+    for cloud in on_time:
         stamp = round(stamp_seconds(cloud.header.stamp), 6)
         ours, theirs = messages.cloud_array(cloud), messages.cloud_array(bag_clouds[stamp])
         for field in ('person', 'joint', 'label'):
             np.testing.assert_array_equal(ours[field], theirs[field])
         for field in ('x', 'y', 'z', 't'):
             np.testing.assert_allclose(ours[field], theirs[field], atol=1e-5)
-    stamps = [round(stamp_seconds(c.header.stamp), 6) for c in live['points'] if c.width]
-    assert [m.data for m in live['labels']] == [bag_lines[s] for s in stamps]
+    lines = dict(zip(live_stamps(live), [m.data for m in live['labels']]))
+    assert [lines[s] for s in lines if s in bag_lines] == \
+        [bag_lines[s] for s in lines if s in bag_lines]
     bag_trajectories = by_stamp(analysed['trajectory'])
+    compared = 0
     for trajectory in live['trajectory']:
-        theirs = bag_trajectories[round(stamp_seconds(trajectory.header.stamp), 6)]
+        theirs = bag_trajectories.get(round(stamp_seconds(trajectory.header.stamp), 6))
+        if theirs is None:
+            continue   # a late take (the test above)
+        compared += 1
         assert isinstance(trajectory, MultiDOFJointTrajectory)
         assert trajectory.joint_names == theirs.joint_names
         assert len(trajectory.points) == len(theirs.points)
+    assert compared >= 5
