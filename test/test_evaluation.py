@@ -290,3 +290,24 @@ def test_labels_against_ablation_over_seeds(tmp_path, capsys):
         (tmp_path / 'only.json').write_text(json.dumps(only))
         seeds.main([str(tmp_path / 'only.json')])
     assert 'symlabel_no_labels' in capsys.readouterr().err
+
+
+def test_one_method_over_seeds(tmp_path, capsys):
+    """The warm-up sweep's seeds: one model per run, its mean and range over them."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval.json')
+                      .read_text())
+    paths = []
+    for seed, world in enumerate((230.0, 240.0, 256.0)):
+        run = dict(base, methods={'symlabel': dict(base['methods']['symlabel'],
+                                                   world=[world] * 6, local=[99.0] * 6)})
+        paths.append(tmp_path / f'w0_seed{seed}.json')
+        paths[-1].write_text(json.dumps(run))
+    assert seeds.main([str(p) for p in paths] + ['--method', 'symlabel']) == 0
+    row = next(line for line in capsys.readouterr().out.splitlines()
+               if line.startswith('| 1000 |'))
+    assert '242.0 (230.0-256.0)' in row and '230.0 / 240.0 / 256.0' in row
+    assert '99.0 (99.0-99.0)' in row
+    with pytest.raises(SystemExit):
+        seeds.main([str(paths[0]), '--method', 'symlabel_no_labels'])
+    assert 'has no symlabel_no_labels' in capsys.readouterr().err

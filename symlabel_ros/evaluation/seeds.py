@@ -9,6 +9,9 @@ Per protocol, frame and horizon it prints both errors as mean and range over the
 the labels' gain on each seed (percent of the ablation's error, positive: labels ahead),
 and a verdict: a gain counts only where every seed agrees on its sign; otherwise it is
 within the spread between seeds. It also prints the label forecaster's scores per seed.
+
+``--method NAME`` instead prints one method's errors over the runs (mean, range and each
+run), for runs that trained one model each, such as the warm-up sweep's seeds.
 """
 
 import argparse
@@ -26,15 +29,18 @@ FRAMES = (('world', 'World frame'), ('local', 'Pelvis-relative'))
 CLAIM_HORIZONS_MS = {'strided': (560, 1000), 'long': (2000, 4000)}
 
 
-def read_runs(paths: Sequence[Path]) -> Dict[str, List[dict]]:
-    """Read one report per seed, grouped by protocol; refuse a report without both models."""
+def read_runs(paths: Sequence[Path], methods: Sequence[str] = (MODEL_METHOD, ABLATION_METHOD)
+              ) -> Dict[str, List[dict]]:
+    """Read one report per seed, grouped by protocol; refuse a report without the methods."""
     runs: Dict[str, List[dict]] = {}
     for path in paths:
         report = json.loads(Path(path).read_text())
-        missing = [m for m in (MODEL_METHOD, ABLATION_METHOD) if m not in report['methods']]
+        missing = [m for m in methods if m not in report['methods']]
         if missing:
-            raise ValueError(f'{path} has no {", ".join(missing)}: evaluate both models '
-                             '(--methods symlabel,symlabel_no_labels --ablation FILE)')
+            both = ' (--methods symlabel,symlabel_no_labels --ablation FILE)' \
+                if len(methods) > 1 else ''
+            raise ValueError(f'{path} has no {", ".join(missing)}: evaluate '
+                             f'{", ".join(methods)}{both}')
         report['file'] = Path(path).name
         runs.setdefault(report['protocol'], []).append(report)
     for protocol, reports in runs.items():
@@ -129,18 +135,37 @@ def report(runs: Dict[str, List[dict]]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def spread_report(runs: Dict[str, List[dict]], method: str) -> str:
+    """Make the Markdown of one method's errors over the runs: mean (range), each run."""
+    lines = [f'# {method} over {max(len(r) for r in runs.values())} runs']
+    for protocol, reports in sorted(runs.items(), key=_claim_order):
+        lines += ['', f'## Protocol {protocol}: {reports[0]["windows"]} windows', '',
+                  'Runs in the order ' + ', '.join(r['file'] for r in reports) + '.', '']
+        table = {frame: errors(reports, method, frame) for frame, _ in FRAMES}
+        rows = [[ms] + [part for frame, _ in FRAMES for part in (
+                    _mean_range(table[frame][:, h]),
+                    ' / '.join(f'{v:.1f}' for v in table[frame][:, h]))]
+                for h, ms in enumerate(reports[0]['horizons_ms'])]
+        lines += markdown_table(['horizon (ms)', 'world: mean (range) mm', 'world per run',
+                                 'local: mean (range) mm', 'local per run'], rows, 'rrrrr')
+    return '\n'.join(lines) + '\n'
+
+
 def main(argv=None) -> int:
     """Print (and optionally write) the comparison of labels and ablation over seeds."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('runs', nargs='+', type=Path,
                         help='symlabel_eval --json reports, one per seed')
+    parser.add_argument('--method', help='one method over the runs instead of labels '
+                        'against the ablation (e.g. symlabel)')
     parser.add_argument('--markdown', type=Path, help='write the tables here too')
     args = parser.parse_args(argv)
     try:
-        runs = read_runs(args.runs)
+        runs = read_runs(args.runs, [args.method] if args.method else
+                         (MODEL_METHOD, ABLATION_METHOD))
     except (OSError, ValueError, KeyError) as error:
         parser.error(str(error))
-    text = report(runs)
+    text = spread_report(runs, args.method) if args.method else report(runs)
     print(text, end='')
     if args.markdown:
         args.markdown.write_text(text)
