@@ -17,8 +17,8 @@ puts them back after it:
 - forecasts go back with the person's own bone lengths (median over the history), so
   the forecast body keeps the observed person's bone lengths exactly at every horizon.
 
-``forecast_to_world`` does the way back and what a robot needs of it: the first frame
-continues the observed pose, people standing still stay still, long horizons settle
+``forecast_to_world`` does the way back and what a robot needs of it: the first frames
+continue the observed pose and its velocity, people standing still stay still, long horizons settle
 into a plausible pose instead of drifting, and feet stay above the floor.
 """
 
@@ -277,6 +277,71 @@ def stillness_gate(history: np.ndarray) -> np.ndarray:
     return np.clip((motion_range(history) - STILL_M) / (MOVING_M - STILL_M), 0.0, 1.0)
 
 
+# The network's first frames lag the observed motion (it was trained on noisy histories
+# too, and hedges). Over the first VELOCITY_S the forecast is drawn towards the observed
+# velocity extrapolated (the last VELOCITY_FRAMES steps), as far as the history's noise
+# lets the velocity be trusted: fully up to NOISE_LOW_M of tracker noise (standard
+# deviation per coordinate), not at all from NOISE_HIGH_M on. Where it is not trusted,
+# the forecast starts from the pose smoothed over the last SMOOTH_FIT_FRAMES (a quadratic
+# fit, read at the last frame) instead of the noisy last one. Chosen on the validation
+# files, clean and under 3-20 mm of jitter (README, Model: the first frames).
+VELOCITY_FRAMES = 3
+VELOCITY_S = 0.1
+NOISE_LOW_M, NOISE_HIGH_M = 0.002, 0.008
+NOISE_FRAMES = 20
+SMOOTH_FIT_FRAMES = 15
+# Median length of the second difference of white noise of unit standard deviation per
+# coordinate: sqrt(6) times the median of a chi distribution with 3 degrees of freedom.
+_NOISE_TO_SECOND_DIFFERENCE = np.sqrt(6.0) * 1.5382
+
+
+def _fit_at_last(frames: int) -> np.ndarray:
+    """Weights [frames]: a quadratic least-squares fit of the frames, read at the last."""
+    times = np.arange(frames) - (frames - 1.0)
+    return np.linalg.pinv(np.vander(times, 3))[-1]
+
+
+_SMOOTH_WEIGHTS = _fit_at_last(SMOOTH_FIT_FRAMES)
+
+
+def tracker_noise(history: np.ndarray) -> np.ndarray:
+    """
+    Estimate the noise [P] (m, per coordinate) of histories [P, T, 17, 3].
+
+    From the median length of the joints' second differences over the last NOISE_FRAMES:
+    smooth motion at 50 Hz barely bends from frame to frame, tracker jitter does.
+    """
+    recent = history[:, -NOISE_FRAMES:]
+    bend = recent[:, 2:] - 2.0 * recent[:, 1:-1] + recent[:, :-2]
+    lengths = np.sqrt(np.einsum('...i,...i->...', bend, bend)).reshape(len(history), -1)
+    return np.median(lengths, axis=1) / _NOISE_TO_SECOND_DIFFERENCE
+
+
+def velocity_trust(history: np.ndarray) -> np.ndarray:
+    """Share [P] in 0..1 of the extrapolated velocity taken into the first frames."""
+    return np.clip((NOISE_HIGH_M - tracker_noise(history)) / (NOISE_HIGH_M - NOISE_LOW_M),
+                   0.0, 1.0)
+
+
+def current_pose(history: np.ndarray, trust: np.ndarray) -> np.ndarray:
+    """
+    Return where persons [P, T, 17, 3] are now: [P, 1, 17, 3].
+
+    The last observed pose as far as the velocity is trusted (``trust`` [P]), else the
+    pose smoothed over the last SMOOTH_FIT_FRAMES: tracker noise is not where they are.
+    """
+    last = history[:, -1:]
+    smoothed = np.tensordot(_SMOOTH_WEIGHTS, history[:, -SMOOTH_FIT_FRAMES:], axes=([0], [1]))
+    return last + (1.0 - trust)[:, None, None, None] * (smoothed[:, None] - last)
+
+
+def extrapolated(history: np.ndarray, frames: int) -> np.ndarray:
+    """Continue histories [P, T, 17, 3] at their last velocity: [P, frames, 17, 3]."""
+    velocity = (history[:, -1] - history[:, -1 - VELOCITY_FRAMES]) / VELOCITY_FRAMES
+    steps = np.arange(1, frames + 1)[None, :, None, None]
+    return history[:, -1:] + steps * velocity[:, None]
+
+
 def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np.ndarray,
                       model_future: np.ndarray) -> np.ndarray:
     """
@@ -286,20 +351,25 @@ def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np
     network's frame (``frame.to_model(history)``). Long horizons settle first
     (``settle``). The person's median bones differ from the last observed pose's own by
     the tracker's noise; that difference is added to the first frames and fades out
-    (CONTINUITY_S), so the forecast starts exactly where the person is. People standing
-    still stay still (``stillness_gate``). Feet never go below the lowest ankle of the
-    history: the whole pose is lifted where they would.
+    (CONTINUITY_S), so the forecast starts exactly where the person is (``current_pose``:
+    the last observed pose, smoothed where the tracker is noisy). The first frames follow
+    the observed velocity as far as that noise allows (``velocity_trust``). People
+    standing still stay still (``stillness_gate``). Feet never go below the lowest ankle
+    of the history: the whole pose is lifted where they would.
     """
     history = np.asarray(history, dtype=float)
     # The last observed pose goes back with the future, in one pass.
     both = frame.to_world(np.concatenate([model_history[:, -1:],
                                           settle(model_future, model_history)], axis=1))
-    last = history[:, -1:]
-    offset, future = last - both[:, :1], both[:, 1:]
+    trust = velocity_trust(history)
+    now = current_pose(history, trust)
+    offset, future = now - both[:, :1], both[:, 1:]
     since_first = np.arange(future.shape[1]) * DT
     future += offset * np.exp(-since_first / CONTINUITY_S)[None, :, None, None]
+    pull = trust[:, None] * np.exp(-(since_first + DT) / VELOCITY_S)[None]
+    future += pull[..., None, None] * (extrapolated(history, future.shape[1]) - future)
     gate = stillness_gate(history)[:, None, None, None]
-    future = last + gate * (future - last)
+    future = now + gate * (future - now)
     below = lowest_ankle(history)[:, None] - future[..., ANKLES, 2].min(-1)
     future[..., 2] += np.maximum(below, 0.0)[..., None]
     return future

@@ -73,14 +73,36 @@ def test_floor_comes_from_the_ankles_not_from_z_zero(histories):
 
 
 def test_a_still_forecast_starts_exactly_at_the_observed_pose(histories):
-    noisy = augment.jitter(histories, 0.01, np.random.default_rng(1))
-    frame = body.PersonFrame.from_history(noisy)
-    local = frame.to_model(noisy)
+    frame = body.PersonFrame.from_history(histories)
+    local = frame.to_model(histories)
     held = np.repeat(local[:, -1:], 100, axis=1)
-    future = body.forecast_to_world(frame, noisy, local, held)
-    np.testing.assert_allclose(future[:, 0], noisy[:, -1], atol=1e-9)
+    future = body.forecast_to_world(frame, histories, local, held)
+    # One frame (20 ms) on, it has moved on at the observed velocity only.
+    pull = np.exp(-0.02 / body.VELOCITY_S)
+    step = (histories[:, -1] - histories[:, -1 - body.VELOCITY_FRAMES]) / body.VELOCITY_FRAMES
+    np.testing.assert_allclose(future[:, 0], histories[:, -1] + pull * step, atol=1e-9)
     # Then it settles onto the person's median bones.
     np.testing.assert_allclose(body.bone_vectors(future[:, -1])[1], frame.bones, atol=1e-3)
+
+
+def _gliding(histories, velocity):
+    """Carry the last observed pose of each history along at ``velocity`` (m/s)."""
+    times = (np.arange(50) - 49) * 0.02
+    return histories[:, -1:] + times[None, :, None, None] * np.asarray(velocity)
+
+
+def test_under_tracker_noise_a_forecast_starts_from_the_smoothed_pose(histories):
+    steady = _gliding(histories, [0.8, 0.3, 0.0])
+    noisy = augment.jitter(steady, 0.015, np.random.default_rng(1))
+    frame = body.PersonFrame.from_history(noisy)
+    local = frame.to_model(noisy)
+    held = np.repeat(local[:, -1:], 50, axis=1)
+    start = body.forecast_to_world(frame, noisy, local, held)[:, 0]
+    np.testing.assert_allclose(start, body.current_pose(noisy, np.zeros(3))[:, 0], atol=1e-9)
+    # Nearer where the person is than the noisy last frame.
+    off_start = np.linalg.norm(start - steady[:, -1], axis=-1).mean()
+    off_last = np.linalg.norm(noisy[:, -1] - steady[:, -1], axis=-1).mean()
+    assert off_start < 0.8 * off_last
 
 
 def test_forecast_feet_never_go_below_the_observed_lowest_ankle(histories):
@@ -131,6 +153,31 @@ def test_people_standing_still_are_told_from_people_moving(histories):
     wandering = local[:, -1:] + np.linspace(0, 1, 50)[None, :, None, None]  # 1 m in 1 s
     future = body.forecast_to_world(frame, still, local, wandering)
     np.testing.assert_allclose(future, np.repeat(still[:, -1:], 50, axis=1), atol=1e-9)
+
+
+@pytest.mark.parametrize('sigma', [0.005, 0.01, 0.015, 0.02])
+def test_tracker_noise_is_measured_from_the_history(histories, sigma):
+    noisy = augment.jitter(histories, sigma, np.random.default_rng(3))
+    np.testing.assert_allclose(body.tracker_noise(noisy), sigma, rtol=0.15)
+    assert np.all(body.tracker_noise(histories) < body.NOISE_LOW_M), 'mocap is clean'
+
+
+def test_the_first_frames_keep_the_observed_velocity(histories):
+    gliding = _gliding(histories, [1.2, -0.5, 0.0])
+    frame = body.PersonFrame.from_history(gliding)
+    local = frame.to_model(gliding)
+    halted = np.repeat(local[:, -1:], 50, axis=1)     # a network that stops at once
+    future = body.forecast_to_world(frame, gliding, local, halted)
+    ahead = future[:, :, 0, :2] - gliding[:, -1:, 0, :2]
+    expected = np.exp(-0.02 / body.VELOCITY_S) * 0.02 * np.array([1.2, -0.5])
+    np.testing.assert_allclose(ahead[:, 0], np.broadcast_to(expected, (3, 2)), atol=1e-9)
+    # The pull fades: half a second on, the forecast barely moves (the network stopped).
+    late = np.diff(future[:, 25:, 0, :2], axis=1)
+    assert np.abs(late).max() < 0.05 * 0.02 * 1.2
+    # Noise the tracker adds is not taken for velocity.
+    noisy = augment.jitter(gliding, 0.015, np.random.default_rng(4))
+    assert np.all(body.velocity_trust(noisy) == 0.0)
+    assert np.all(body.velocity_trust(gliding) == 1.0)
 
 
 def test_observing_a_history_is_the_frame_and_the_history_in_it(histories):
