@@ -313,8 +313,10 @@ def tracker_noise(history: np.ndarray) -> np.ndarray:
     """
     recent = history[:, -NOISE_FRAMES:]
     bend = recent[:, 2:] - 2.0 * recent[:, 1:-1] + recent[:, :-2]
-    lengths = np.sqrt(np.einsum('...i,...i->...', bend, bend)).reshape(len(history), -1)
-    return np.median(lengths, axis=1) / _NOISE_TO_SECOND_DIFFERENCE
+    squares = np.einsum('...i,...i->...', bend, bend).reshape(len(history), -1)
+    middle = squares.shape[1] // 2    # the median by selection (np.median sorts: slower)
+    return np.sqrt(np.partition(squares, middle, axis=1)[:, middle]) \
+        / _NOISE_TO_SECOND_DIFFERENCE
 
 
 def velocity_trust(history: np.ndarray) -> np.ndarray:
