@@ -18,8 +18,8 @@ puts them back after it:
   the forecast body keeps the observed person's bone lengths exactly at every horizon.
 
 ``forecast_to_world`` does the way back and what a robot needs of it: the first frames
-continue the observed pose and its velocity, people standing still stay still, long horizons settle
-into a plausible pose instead of drifting, and feet stay above the floor.
+continue the observed pose and its velocity, people standing still stay still, long
+horizons settle into a plausible pose instead of drifting, and feet stay above the floor.
 """
 
 from dataclasses import dataclass
@@ -196,8 +196,8 @@ class PersonFrame:
                                            self._bones_like(directions)))
 
 
-# Time constant (s) over which the forecast hands over from the observed pose's exact
-# joints (continuity at the first frame) to the person's median bone lengths.
+# Time constant (s) over which the forecast hands over from the current pose's exact
+# joints (continuity at the first frame, ``current_pose``) to the person's median bones.
 CONTINUITY_S = 0.4
 # Past the horizon it was trained for, the network runs free and drifts. There the pose
 # relaxes towards the observed mean pose (the best still guess for a motion of unknown

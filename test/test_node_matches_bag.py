@@ -74,14 +74,14 @@ def both(tmp_path_factory):
 LATE_S = STRIDE / 50.0
 
 
-def live_stamps(live, name='points'):
-    return [round(stamp_seconds(m.header.stamp), 6) for m in live[name]
-            if name != 'points' or m.width]
+def cloud_stamps(clouds):
+    """Stamps (s, rounded as by_stamp keys them) of the clouds that hold a forecast."""
+    return [round(stamp_seconds(c.header.stamp), 6) for c in clouds if c.width]
 
 
 def test_every_live_forecast_answers_one_due_point_of_the_analysis(both):
     analysed, live = both
-    stamps = live_stamps(live)
+    stamps = cloud_stamps(live['points'])
     assert len(stamps) >= 10
     due = np.array(sorted(by_stamp(analysed['points'])))
     answered = [due[due <= s + 1e-6].max(initial=-np.inf) for s in stamps]
@@ -95,17 +95,17 @@ def test_points_labels_and_trajectories_are_the_same(both):
     analysed, live = both
     bag_clouds, bag_lines = by_stamp(analysed['points']), dict(
         zip(by_stamp(analysed['points']), [m.data for m in analysed['labels']]))
-    on_time = [c for c in live['points']
-               if c.width and round(stamp_seconds(c.header.stamp), 6) in bag_clouds]
+    live_clouds = [c for c in live['points'] if c.width]
+    on_time = [(stamp, cloud) for stamp, cloud in zip(cloud_stamps(live_clouds), live_clouds)
+               if stamp in bag_clouds]
     assert len(on_time) >= 5
-    for cloud in on_time:
-        stamp = round(stamp_seconds(cloud.header.stamp), 6)
+    for stamp, cloud in on_time:
         ours, theirs = messages.cloud_array(cloud), messages.cloud_array(bag_clouds[stamp])
         for field in ('person', 'joint', 'label'):
             np.testing.assert_array_equal(ours[field], theirs[field])
         for field in ('x', 'y', 'z', 't'):
             np.testing.assert_allclose(ours[field], theirs[field], atol=1e-5)
-    lines = dict(zip(live_stamps(live), [m.data for m in live['labels']]))
+    lines = dict(zip(cloud_stamps(live['points']), [m.data for m in live['labels']]))
     assert [lines[s] for s in lines if s in bag_lines] == \
         [bag_lines[s] for s in lines if s in bag_lines]
     bag_trajectories = by_stamp(analysed['trajectory'])

@@ -135,16 +135,19 @@ def report(runs: Dict[str, List[dict]]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def _spread_cells(values: np.ndarray) -> List[str]:
+    """Mean (range) and each run's value of one horizon's errors over the runs."""
+    return [_mean_range(values), ' / '.join(f'{v:.1f}' for v in values)]
+
+
 def spread_report(runs: Dict[str, List[dict]], method: str) -> str:
     """Make the Markdown of one method's errors over the runs: mean (range), each run."""
     lines = [f'# {method} over {max(len(r) for r in runs.values())} runs']
     for protocol, reports in sorted(runs.items(), key=_claim_order):
         lines += ['', f'## Protocol {protocol}: {reports[0]["windows"]} windows', '',
                   'Runs in the order ' + ', '.join(r['file'] for r in reports) + '.', '']
-        table = {frame: errors(reports, method, frame) for frame, _ in FRAMES}
-        rows = [[ms] + [part for frame, _ in FRAMES for part in (
-                    _mean_range(table[frame][:, h]),
-                    ' / '.join(f'{v:.1f}' for v in table[frame][:, h]))]
+        world, local = (errors(reports, method, frame) for frame, _ in FRAMES)
+        rows = [[ms] + _spread_cells(world[:, h]) + _spread_cells(local[:, h])
                 for h, ms in enumerate(reports[0]['horizons_ms'])]
         lines += markdown_table(['horizon (ms)', 'world: mean (range) mm', 'world per run',
                                  'local: mean (range) mm', 'local per run'], rows, 'rrrrr')
