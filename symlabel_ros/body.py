@@ -337,11 +337,16 @@ def current_pose(history: np.ndarray, trust: np.ndarray) -> np.ndarray:
     return last + (1.0 - trust)[:, None, None, None] * (smoothed[:, None] - last)
 
 
-def extrapolated(history: np.ndarray, frames: int) -> np.ndarray:
-    """Continue histories [P, T, 17, 3] at their last velocity: [P, frames, 17, 3]."""
+def extrapolated(history: np.ndarray, start: np.ndarray, frames: int) -> np.ndarray:
+    """
+    Continue histories [P, T, 17, 3] at their last velocity: [P, frames, 17, 3].
+
+    From ``start`` [P, 1, 17, 3] (``current_pose``), so that forecast and extrapolation
+    leave from one pose however far the velocity is trusted.
+    """
     velocity = (history[:, -1] - history[:, -1 - VELOCITY_FRAMES]) / VELOCITY_FRAMES
     steps = np.arange(1, frames + 1)[None, :, None, None]
-    return history[:, -1:] + steps * velocity[:, None]
+    return start + steps * velocity[:, None]
 
 
 def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np.ndarray,
@@ -369,7 +374,7 @@ def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np
     since_first = np.arange(future.shape[1]) * DT
     future += offset * np.exp(-since_first / CONTINUITY_S)[None, :, None, None]
     pull = trust[:, None] * np.exp(-(since_first + DT) / VELOCITY_S)[None]
-    future += pull[..., None, None] * (extrapolated(history, future.shape[1]) - future)
+    future += pull[..., None, None] * (extrapolated(history, now, future.shape[1]) - future)
     gate = stillness_gate(history)[:, None, None, None]
     future = now + gate * (future - now)
     below = lowest_ankle(history)[:, None] - future[..., ANKLES, 2].min(-1)

@@ -180,6 +180,22 @@ def test_the_first_frames_keep_the_observed_velocity(histories):
     assert np.all(body.velocity_trust(gliding) == 1.0)
 
 
+def test_a_partly_trusted_velocity_leaves_from_the_current_pose(histories):
+    gliding = _gliding(histories, [1.2, -0.5, 0.0])
+    noisy = augment.jitter(gliding, 0.005, np.random.default_rng(5))
+    trust = body.velocity_trust(noisy)
+    assert np.all((trust > 0.2) & (trust < 0.8)), 'between trusted and not'
+    frame = body.PersonFrame.from_history(noisy)
+    local = frame.to_model(noisy)
+    halted = np.repeat(local[:, -1:], 50, axis=1)
+    future = body.forecast_to_world(frame, noisy, local, halted)
+    # One step on from where the person is, not from the noisy last frame.
+    now = body.current_pose(noisy, trust)[:, 0]
+    step = (noisy[:, -1] - noisy[:, -1 - body.VELOCITY_FRAMES]) / body.VELOCITY_FRAMES
+    pull = trust[:, None, None] * np.exp(-0.02 / body.VELOCITY_S)
+    np.testing.assert_allclose(future[:, 0], now + pull * step, atol=1e-9)
+
+
 def test_observing_a_history_is_the_frame_and_the_history_in_it(histories):
     noisy = augment.jitter(histories, 0.01, np.random.default_rng(2))
     frame, local = body.PersonFrame.observe(noisy)
