@@ -47,7 +47,8 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test colcon-test demo bench soak train eval model-card lint clean distclean
+.PHONY: venv test colcon-test demo bench bench-compare soak train eval model-card lint clean \
+	distclean
 
 venv: $(STAMP)
 
@@ -115,6 +116,16 @@ demo: venv
 bench: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --max-case-seconds 10 --json results/benchmark.json \
 		--markdown results/benchmark.md
+
+# This checkout's predictor and guard against revision BASE (default: the last commit),
+# ROUNDS runs of each in turn: medians and ratios, which a loaded machine moves far less
+# than it moves two benchmark runs minutes apart
+# (bench_output/compare.json and .md).
+BASE ?= HEAD
+ROUNDS ?= 3
+bench-compare: venv
+	$(ROS_ENV) $(BIN)/python -m symlabel_ros.bench.compare --baseline-rev $(BASE) \
+		--rounds $(ROUNDS) --models default --threads 1 --max-case-seconds 5
 
 # The node for SECONDS with PERSONS at once and id churn (one id replaced every 3 s),
 # every output subscribed, sampled every 10 s: RSS, latency, forecast age, phantom

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from rclpy.serialization import serialize_message
 
-from symlabel_ros.bench import cli, motion, report
+from symlabel_ros.bench import cli, compare, motion, report
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.node_bench import cloud_stamp_and_width, K4aBytes
 
@@ -53,6 +53,38 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
     text = out_md.read_text()
     assert '## Predictor' in text and '## Accuracy' in text and 'speed-up' in text
     assert '## Guard' in text
+
+
+def test_a_comparison_takes_each_case_s_median_over_rounds_and_its_ratio():
+    def results(after_ms, guard_ms):
+        row = {'model': 'default', 'path': 'after', 'threads': 1, 'persons': 8,
+               'horizon_s': 1.0, 'median_ms': after_ms}
+        return compare.case_medians({'predictor': {'rows': [row]}, 'guard': {'rows': [
+            {'persons': 8, 'robot_parts': 10, 'median_ms': guard_ms}]}})
+    baseline = [results(10.0, 1.0), results(30.0, 1.2), results(11.0, 0.9)]
+    current = [results(12.0, 0.5), results(11.0, 0.4), results(13.0, 0.6)]
+    rows = {row['case']: row for row in compare.compare(baseline, current)}
+    after = rows['predictor default after threads=1 persons=8 horizon=1s']
+    assert (after['baseline_ms'], after['current_ms']) == (11.0, 12.0), 'medians, not means'
+    assert after['ratio'] == 12.0 / 11.0
+    assert rows['guard persons=8 parts=10']['ratio'] == 0.5
+    text = compare.markdown(list(rows.values()), 3, 'revision abc')
+    assert 'Median ratio over 2 cases' in text and '| 1.091 |' in text
+
+
+def test_a_comparison_runs_both_checkouts_in_turn(tmp_path):
+    out = tmp_path / 'compare.json'
+    rc = compare.main(['--baseline', str(compare.HERE), '--rounds', '2',
+                       '--sections', 'predictor', '--models', 'small', '--persons', '1',
+                       '--horizons', '1', '--threads', '1', '--repeats', '3',
+                       '--reference-repeats', '2', '--json', str(out),
+                       '--markdown', str(tmp_path / 'compare.md')])
+    assert rc == 0
+    results = json.loads(out.read_text())
+    assert [len(results['runs'][side]) for side in ('baseline', 'current')] == [2, 2]
+    assert {row['case'].split()[2] for row in results['rows']} == {
+        'after', 'numpy', 'torch', 'before'}
+    assert all(row['ratio'] > 0 for row in results['rows'])
 
 
 def test_the_input_bytes_are_the_serialised_message():
