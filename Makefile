@@ -170,6 +170,8 @@ model-card: venv
 		--eval-json results/eval.json --long-json results/eval_long.json \
 		--robust-json results/eval_robust.json --seeds results/eval.json results/eval_long.json \
 		$(wildcard results/seeds/*.json) \
+		--warmup-runs $(wildcard results/warmup/*.json) \
+		--cluster-runs $(wildcard results/clusters/*.json) \
 		--output symlabel_ros/models/MODEL_CARD.md
 
 # Generated files; the venv stays (see distclean).

@@ -308,8 +308,31 @@ def _over_seeds(seed_jsons) -> str:
             + '\n'.join(seeds.verdict_table(runs)))
 
 
+def _sweeps(warmup, seed_jsons, warmup_jsons, cluster_jsons) -> str:
+    """Tabulate the paper's warm-up and cluster sweeps over seeds, with their verdicts."""
+    parts = ["## The paper's warm-up and clusters over seeds"]
+    bundled = [[f'w{warmup}', *seed_jsons]] if seed_jsons else []
+    for title, runs, named, command in (
+            (f'Warm-up w, each trained with its w (w = {warmup}: the bundled model and the '
+             'seeds above)', warmup_jsons, bundled,
+             f'results/warmup/*.json --named w{warmup} results/eval.json '
+             'results/eval_long.json results/seeds/*.json'),
+            ('Label clusters k (k-means labels; README, Model: labels worth forecasting)',
+             cluster_jsons, [], 'results/clusters/*.json')):
+        if not runs:
+            parts.append(f'{title}: not evaluated.')
+            continue
+        groups = seeds.group_by_setting([Path(p) for p in runs], named)
+        verdicts = seeds.sweep_verdicts(groups, seeds.MODEL_METHOD)
+        parts.append(f'{title}; MPJPE in mm, mean (range) over the runs '
+                     f'(`python -m symlabel_ros.evaluation.seeds --sweep {command}`):\n\n'
+                     + '\n'.join(seeds.sweep_table(groups, seeds.MODEL_METHOD)) + '\n\n'
+                     + '\n'.join(f'- {line}' for line in verdicts))
+    return '\n\n'.join(parts)
+
+
 def model_card(model_path, eval_json, data_root, long_json=None, robust_json=None,
-               seed_jsons=()) -> str:
+               seed_jsons=(), warmup_jsons=(), cluster_jsons=()) -> str:
     """Compose the card's markdown."""
     predictor = Predictor.load(model_path)
     info = predictor.training_info
@@ -339,6 +362,7 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         _robustness(robust_json, long_json, report),
         _long_term(long_json),
         _over_seeds(seed_jsons),
+        _sweeps(info['config']['warmup'], seed_jsons, warmup_jsons, cluster_jsons),
         '## Reproduce\n```\nmake train        # both models (config/train.yaml, '
         'config/train_no_labels.yaml)\nmake eval         # results/eval*.json, .md, .png '
         '(strided, long and robust protocols)\nmake model-card   # this file\n```',
@@ -353,11 +377,15 @@ def main(argv=None) -> int:
     parser.add_argument('--robust-json', default='results/eval_robust.json')
     parser.add_argument('--seeds', nargs='*', default=(),
                         help='symlabel_eval reports of both models, one per seed')
+    parser.add_argument('--warmup-runs', nargs='*', default=(),
+                        help='symlabel_eval reports of models trained with other w (w0_...)')
+    parser.add_argument('--cluster-runs', nargs='*', default=(),
+                        help='symlabel_eval reports of k-means label models (k8_...)')
     parser.add_argument('--data', default=dataset.DEFAULT_CMU_ROOT)
     parser.add_argument('--output', default=str(BUNDLED_MODEL.with_name('MODEL_CARD.md')))
     args = parser.parse_args(argv)
     card = model_card(args.model, args.eval_json, args.data, args.long_json,
-                      args.robust_json, args.seeds)
+                      args.robust_json, args.seeds, args.warmup_runs, args.cluster_runs)
     Path(args.output).write_text(card)
     print(f'wrote {args.output}')
     return 0

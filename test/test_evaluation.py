@@ -311,3 +311,36 @@ def test_one_method_over_seeds(tmp_path, capsys):
     with pytest.raises(SystemExit):
         seeds.main([str(paths[0]), '--method', 'symlabel_no_labels'])
     assert 'has no symlabel_no_labels' in capsys.readouterr().err
+
+
+def test_a_sweep_is_one_row_per_setting_over_its_runs(tmp_path, capsys):
+    """The clusters k or warm-up w: each setting's mean and range over seeds, per split."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval.json')
+                      .read_text())
+
+    def run(name, split, world):
+        report = dict(base, split=split, methods={'symlabel': dict(
+            base['methods']['symlabel'], world=[world] * 6, local=[world / 2] * 6)})
+        (tmp_path / name).write_text(json.dumps(report))
+        return str(tmp_path / name)
+    paths = [run('k16_seed0_test.json', 'test', 300.0),
+             run('k4_seed0_test.json', 'test', 200.0), run('k4_seed1_test.json', 'test', 220.0),
+             run('k4_seed0_validation.json', 'validation', 100.0)]
+    bundled = run('eval.json', 'test', 260.0)
+    assert seeds.main(['--sweep', *paths, '--named', 'k8', bundled]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].startswith('| setting | runs | validation 560 ms world (strided) |')
+    rows = [[cell.strip() for cell in line.strip('|').split('|')]
+            for line in table if line.startswith('| k = ')]
+    assert [row[0] for row in rows] == ['k = 4', 'k = 8', 'k = 16']
+    # k = 4: one validation run, then the two test runs' mean (range), world and local.
+    assert rows[0][1:4] == ['1/2', '100.0 (100.0-100.0)', '50.0 (50.0-50.0)']
+    assert rows[0][-2:] == ['210.0 (200.0-220.0)', '105.0 (100.0-110.0)']
+    assert rows[1][2] == '' and rows[1][-2] == '260.0 (260.0-260.0)'
+    assert rows[2][-2:] == ['300.0 (300.0-300.0)', '150.0 (150.0-150.0)']
+    verdict = next(line for line in table if line.startswith('World frame at 1000 ms (test)'))
+    assert 'best k = 4, 210.0 (200.0-220.0) mm' in verdict
+    assert verdict.endswith('behind on every run: k = 8, k = 16.')
+    with pytest.raises(SystemExit):       # a run whose name does not say its setting
+        seeds.main(['--sweep', bundled])

@@ -57,3 +57,19 @@ def test_card_gives_the_verdict_over_seeds(cmu_root):
         assert f'| {ms} ms (long, {seeds} seeds) | Pelvis-relative |' in section
     assert section.count('labels ahead') + section.count('ablation ahead') + section.count(
         'within the seed spread') == 8
+
+
+def test_card_gives_the_warm_up_sweep_over_seeds(cmu_root):
+    """Issue 13: each trained w over its seeds, the bundled model's among them."""
+    runs = [RESULTS, RESULTS.with_name('eval_long.json')] + sorted(
+        (RESULTS.parent / 'seeds').glob('*.json'))
+    sweep = sorted((RESULTS.parent / 'warmup').glob('w*.json'))
+    card = model_card.model_card(BUNDLED_MODEL, RESULTS, cmu_root, seed_jsons=runs,
+                                 warmup_jsons=sweep)
+    section = card.split("## The paper's warm-up and clusters over seeds")[1]
+    bundled = model_card.Predictor.load(BUNDLED_MODEL).training_info['config']['warmup']
+    trained = {model_card.seeds.setting_of(p) for p in sweep} | {f'w = {bundled}'}
+    for setting in trained:
+        assert f'| {setting} | 3 |' in section, setting
+    assert 'World frame at 1000 ms (test): best w = ' in section
+    assert 'Label clusters k (k-means labels' in section

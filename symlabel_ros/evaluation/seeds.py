@@ -11,12 +11,16 @@ and a verdict: a gain counts only where every seed agrees on its sign; otherwise
 within the spread between seeds. It also prints the label forecaster's scores per seed.
 
 ``--method NAME`` instead prints one method's errors over the runs (mean, range and each
-run), for runs that trained one model each, such as the warm-up sweep's seeds.
+run), for runs that trained one model each, such as the warm-up sweep's seeds. With
+``--sweep`` the runs are a sweep's (warm-up w, clusters k), grouped by the setting their
+file names start with (``w12_seed1_strided.json``: w = 12): one row per setting, the
+method's mean (range) over its runs at the claim horizons of every split and protocol.
 """
 
 import argparse
 import json
 from pathlib import Path
+import re
 from typing import Dict, List, Sequence
 
 import numpy as np
@@ -154,6 +158,86 @@ def spread_report(runs: Dict[str, List[dict]], method: str) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def setting_of(path: Path) -> str:
+    """Return the sweep setting a run's file name starts with: ``k8_seed1.json``: k = 8."""
+    match = re.match(r'([a-z]+)(\d+)', Path(path).name)
+    if not match:
+        raise ValueError(f"{path}: a sweep run's name starts with its setting (w12_..., k8_...)")
+    return f'{match.group(1)} = {match.group(2)}'
+
+
+def group_by_setting(paths: Sequence[Path], named: Sequence[Sequence[str]] = ()
+                     ) -> Dict[str, List[Path]]:
+    """
+    Group sweep runs by their setting, in the order of the setting's number.
+
+    ``named`` adds runs whose names do not say it, as (setting, file, ...) lists: the
+    bundled model's reports, e.g. ('w24', 'results/eval.json').
+    """
+    groups: Dict[str, List[Path]] = {}
+    for path in paths:
+        groups.setdefault(setting_of(path), []).append(Path(path))
+    for setting, *more in named:
+        groups.setdefault(setting_of(setting), []).extend(Path(p) for p in more)
+    return dict(sorted(groups.items(), key=lambda item: int(item[0].split(' = ')[1])))
+
+
+def sweep_values(groups: Dict[str, Sequence[Path]], method: str
+                 ) -> Dict[str, Dict[tuple, np.ndarray]]:
+    """Per setting: the method's errors over its runs, by (split, protocol, ms, frame)."""
+    values: Dict[str, Dict[tuple, np.ndarray]] = {}
+    for setting, paths in groups.items():
+        values[setting] = {}
+        for protocol, reports in read_runs(paths, [method]).items():
+            for split in sorted({r.get('split', '') for r in reports}):
+                chosen = [r for r in reports if r.get('split', '') == split]
+                horizons = chosen[0]['horizons_ms']
+                for ms in CLAIM_HORIZONS_MS.get(protocol, horizons):
+                    for frame, _ in FRAMES:
+                        values[setting][(split, protocol, ms, frame)] = errors(
+                            chosen, method, frame)[:, horizons.index(ms)]
+    return values
+
+
+def sweep_table(groups: Dict[str, Sequence[Path]], method: str) -> List[str]:
+    """One row per setting: the method's mean (range) over its runs at the claim horizons."""
+    values = sweep_values(groups, method)
+    columns = sorted({key for row in values.values() for key in row},
+                     key=lambda k: (k[0] != 'validation', _claim_order(k[1:]), k[2],
+                                    [f for f, _ in FRAMES].index(k[3])))
+    rows = [[setting, '/'.join(str(n) for n in sorted({len(v) for v in row.values()}))]
+            + [_mean_range(row[key]) if key in row else '' for key in columns]
+            for setting, row in values.items()]
+    headers = ['setting', 'runs'] + [f'{split} {ms} ms {frame} ({protocol})'
+                                     for split, protocol, ms, frame in columns]
+    return markdown_table(headers, rows, 'lr' + 'r' * len(columns))
+
+
+def sweep_verdicts(groups: Dict[str, Sequence[Path]], method: str, split: str = 'test',
+                   ms: int = 1000) -> List[str]:
+    """
+    Say per frame which setting is best at ``ms`` (strided) and which are behind it.
+
+    A setting is behind on every run where its best run is worse than the best setting's
+    worst run; otherwise it is within the spread between runs.
+    """
+    values = sweep_values(groups, method)
+    lines = []
+    for frame, title in FRAMES:
+        key = (split, 'strided', ms, frame)
+        scored = {s: v[key] for s, v in values.items() if key in v}
+        if not scored:
+            continue
+        best = min(scored, key=lambda s: scored[s].mean())
+        behind = [s for s in scored if s != best and scored[s].min() > scored[best].max()]
+        close = [s for s in scored if s not in behind and s != best]
+        lines.append(f'{title} at {ms} ms ({split}): best {best}, '
+                     f'{_mean_range(scored[best])} mm; within the spread between runs: '
+                     f'{", ".join(close) or "none"}; behind on every run: '
+                     f'{", ".join(behind) or "none"}.')
+    return lines
+
+
 def main(argv=None) -> int:
     """Print (and optionally write) the comparison of labels and ablation over seeds."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
@@ -161,14 +245,26 @@ def main(argv=None) -> int:
                         help='symlabel_eval --json reports, one per seed')
     parser.add_argument('--method', help='one method over the runs instead of labels '
                         'against the ablation (e.g. symlabel)')
+    parser.add_argument('--sweep', action='store_true',
+                        help='runs of a sweep, grouped by the setting their names start with '
+                             '(w0_..., k8_...): one row per setting (--method, default symlabel)')
+    parser.add_argument('--named', nargs='+', action='append', default=[],
+                        metavar=('SETTING', 'RUN'),
+                        help='with --sweep: runs of SETTING (e.g. w24) whose names do not say it')
     parser.add_argument('--markdown', type=Path, help='write the tables here too')
     args = parser.parse_args(argv)
     try:
-        runs = read_runs(args.runs, [args.method] if args.method else
-                         (MODEL_METHOD, ABLATION_METHOD))
+        if args.sweep:
+            groups = group_by_setting(args.runs, args.named)
+            method = args.method or MODEL_METHOD
+            lines = sweep_table(groups, method) + [''] + sweep_verdicts(groups, method)
+            text = '\n'.join(lines) + '\n'
+        else:
+            runs = read_runs(args.runs, [args.method] if args.method else
+                             (MODEL_METHOD, ABLATION_METHOD))
+            text = spread_report(runs, args.method) if args.method else report(runs)
     except (OSError, ValueError, KeyError) as error:
         parser.error(str(error))
-    text = spread_report(runs, args.method) if args.method else report(runs)
     print(text, end='')
     if args.markdown:
         args.markdown.write_text(text)
