@@ -117,15 +117,14 @@ bench: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --max-case-seconds 10 --json results/benchmark.json \
 		--markdown results/benchmark.md
 
-# This checkout's predictor and guard against revision BASE (default: the last commit),
+# This checkout's Predictor.forecast against revision BASE (default: the last commit),
 # ROUNDS runs of each in turn: medians and ratios, which a loaded machine moves far less
-# than it moves two benchmark runs minutes apart
-# (bench_output/compare.json and .md).
+# than it moves two benchmark runs minutes apart (bench_output/compare.json and .md).
 BASE ?= HEAD
 ROUNDS ?= 3
 bench-compare: venv
-	$(ROS_ENV) $(BIN)/python -m symlabel_ros.bench.compare --baseline-rev $(BASE) \
-		--rounds $(ROUNDS) --models default --threads 1 --max-case-seconds 5
+	$(BIN)/python -m symlabel_ros.bench.compare --baseline-rev $(BASE) --rounds $(ROUNDS) \
+		--data $(DATA)
 
 # The node for SECONDS with PERSONS at once and id churn (one id replaced every 3 s),
 # every output subscribed, sampled every 10 s: RSS, latency, forecast age, phantom

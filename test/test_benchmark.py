@@ -56,34 +56,32 @@ def test_benchmark_predictor_and_accuracy_write_json_and_markdown(cmu_root, tmp_
 
 
 def test_a_comparison_takes_each_case_s_median_over_rounds_and_its_ratio():
-    def results(after_ms, guard_ms):
-        row = {'model': 'default', 'path': 'after', 'threads': 1, 'persons': 8,
-               'horizon_s': 1.0, 'median_ms': after_ms}
-        return compare.case_medians({'predictor': {'rows': [row]}, 'guard': {'rows': [
-            {'persons': 8, 'robot_parts': 10, 'median_ms': guard_ms}]}})
+    def results(one_ms, eight_ms):
+        return compare.case_medians({'rows': [
+            {'persons': 1, 'horizon_s': 1.0, 'median_ms': one_ms},
+            {'persons': 8, 'horizon_s': 4.0, 'median_ms': eight_ms}]})
     baseline = [results(10.0, 1.0), results(30.0, 1.2), results(11.0, 0.9)]
     current = [results(12.0, 0.5), results(11.0, 0.4), results(13.0, 0.6)]
     rows = {row['case']: row for row in compare.compare(baseline, current)}
-    after = rows['predictor default after threads=1 persons=8 horizon=1s']
-    assert (after['baseline_ms'], after['current_ms']) == (11.0, 12.0), 'medians, not means'
-    assert after['ratio'] == 12.0 / 11.0
-    assert rows['guard persons=8 parts=10']['ratio'] == 0.5
+    one = rows['forecast persons=1 horizon=1s']
+    assert (one['baseline_ms'], one['current_ms']) == (11.0, 12.0), 'medians, not means'
+    assert one['ratio'] == 12.0 / 11.0
+    assert rows['forecast persons=8 horizon=4s']['ratio'] == 0.5
     text = compare.markdown(list(rows.values()), 3, 'revision abc')
-    assert 'Median ratio over 2 cases' in text and '| 1.091 |' in text
+    assert 'Median ratio over 2 cases: 0.795' in text and '| 1.091 |' in text
 
 
-def test_a_comparison_runs_both_checkouts_in_turn(tmp_path):
+def test_a_comparison_times_both_checkouts_in_turn(data_or_none, tmp_path):
     out = tmp_path / 'compare.json'
-    rc = compare.main(['--baseline', str(compare.HERE), '--rounds', '2',
-                       '--sections', 'predictor', '--models', 'small', '--persons', '1',
-                       '--horizons', '1', '--threads', '1', '--repeats', '3',
-                       '--reference-repeats', '2', '--json', str(out),
-                       '--markdown', str(tmp_path / 'compare.md')])
+    rc = compare.main(['--baseline', str(compare.HERE), '--rounds', '2', '--persons', '1,2',
+                       '--horizons', '1', '--repeats', '3', '--json', str(out),
+                       '--markdown', str(tmp_path / 'compare.md'),
+                       '--data', data_or_none])
     assert rc == 0
     results = json.loads(out.read_text())
     assert [len(results['runs'][side]) for side in ('baseline', 'current')] == [2, 2]
-    assert {row['case'].split()[2] for row in results['rows']} == {
-        'after', 'numpy', 'torch', 'before'}
+    assert [row['case'] for row in results['rows']] == [
+        'forecast persons=1 horizon=1s', 'forecast persons=2 horizon=1s']
     assert all(row['ratio'] > 0 for row in results['rows'])
 
 
