@@ -38,18 +38,14 @@ def case_medians(results: Dict) -> Dict[str, float]:
             row['median_ms'] for row in results['rows']}
 
 
-def _median(values: Sequence[float]) -> float:
-    return float(np.median(values))
-
-
 def compare(baseline_runs: Sequence[Dict[str, float]],
             current_runs: Sequence[Dict[str, float]]) -> List[Dict]:
     """Rows per case both sides timed: median over rounds of each and their ratio."""
     every = list(baseline_runs) + list(current_runs)
     rows = []
     for key in [k for k in baseline_runs[0] if all(k in run for run in every)]:
-        base = _median([run[key] for run in baseline_runs])
-        current = _median([run[key] for run in current_runs])
+        base = float(np.median([run[key] for run in baseline_runs]))
+        current = float(np.median([run[key] for run in current_runs]))
         rows.append({'case': key, 'baseline_ms': base, 'current_ms': current,
                      'ratio': current / base if base > 0 else float('nan')})
     return rows
@@ -69,7 +65,7 @@ def markdown(rows: Sequence[Dict], rounds: int, baseline: str, note: str = '') -
     lines += [f"| {row['case']} | {row['baseline_ms']:.3f} | {row['current_ms']:.3f} | "
               f"{row['ratio']:.3f} |" for row in rows]
     if ratios:
-        lines += ['', f'Median ratio over {len(ratios)} cases: {_median(ratios):.3f} '
+        lines += ['', f'Median ratio over {len(ratios)} cases: {np.median(ratios):.3f} '
                   f'(range {min(ratios):.3f}-{max(ratios):.3f}).']
     return '\n'.join(lines)
 

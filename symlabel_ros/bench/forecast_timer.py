@@ -19,6 +19,7 @@ import numpy as np
 from symlabel_ros.predictor import Predictor
 
 WARMUP_CALLS = 5
+RATE_HZ = 50.0   # every version's forecast rate (not imported: old versions differ)
 
 
 def time_cases(predictor, motion, persons, horizons_s, repeats):
@@ -27,7 +28,7 @@ def time_cases(predictor, motion, persons, horizons_s, repeats):
     for count in persons:
         history = motion[:count, :predictor.history_frames]
         for horizon in horizons_s:
-            frames = int(round(horizon * 50))
+            frames = int(round(horizon * RATE_HZ))
             for _ in range(WARMUP_CALLS):
                 predictor.forecast(history, frames)
             elapsed = []
