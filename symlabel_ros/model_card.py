@@ -322,12 +322,12 @@ def _sweeps(warmup, seed_jsons, warmup_jsons, cluster_jsons) -> str:
         if not runs:
             parts.append(f'{title}: not evaluated.')
             continue
-        groups = seeds.group_by_setting([Path(p) for p in runs], named)
-        verdicts = seeds.sweep_verdicts(groups, seeds.MODEL_METHOD)
+        values = seeds.sweep_values(seeds.group_by_setting([Path(p) for p in runs], named),
+                                    seeds.MODEL_METHOD)
         parts.append(f'{title}; MPJPE in mm, mean (range) over the runs '
                      f'(`python -m symlabel_ros.evaluation.seeds --sweep {command}`):\n\n'
-                     + '\n'.join(seeds.sweep_table(groups, seeds.MODEL_METHOD)) + '\n\n'
-                     + '\n'.join(f'- {line}' for line in verdicts))
+                     + '\n'.join(seeds.sweep_table(values)) + '\n\n'
+                     + '\n'.join(f'- {line}' for line in seeds.sweep_verdicts(values)))
     return '\n\n'.join(parts)
 
 

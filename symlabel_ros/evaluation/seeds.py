@@ -199,9 +199,8 @@ def sweep_values(groups: Dict[str, Sequence[Path]], method: str
     return values
 
 
-def sweep_table(groups: Dict[str, Sequence[Path]], method: str) -> List[str]:
-    """One row per setting: the method's mean (range) over its runs at the claim horizons."""
-    values = sweep_values(groups, method)
+def sweep_table(values: Dict[str, Dict[tuple, np.ndarray]]) -> List[str]:
+    """One row per setting of ``sweep_values``: mean (range) over its runs per column."""
     columns = sorted({key for row in values.values() for key in row},
                      key=lambda k: (k[0] != 'validation', _claim_order(k[1:]), k[2],
                                     [f for f, _ in FRAMES].index(k[3])))
@@ -213,15 +212,14 @@ def sweep_table(groups: Dict[str, Sequence[Path]], method: str) -> List[str]:
     return markdown_table(headers, rows, 'lr' + 'r' * len(columns))
 
 
-def sweep_verdicts(groups: Dict[str, Sequence[Path]], method: str, split: str = 'test',
+def sweep_verdicts(values: Dict[str, Dict[tuple, np.ndarray]], split: str = 'test',
                    ms: int = 1000) -> List[str]:
     """
-    Say per frame which setting is best at ``ms`` (strided) and which are behind it.
+    Say per frame which setting of ``sweep_values`` is best at ``ms`` (strided).
 
     A setting is behind on every run where its best run is worse than the best setting's
     worst run; otherwise it is within the spread between runs.
     """
-    values = sweep_values(groups, method)
     lines = []
     for frame, title in FRAMES:
         key = (split, 'strided', ms, frame)
@@ -255,9 +253,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.sweep:
-            groups = group_by_setting(args.runs, args.named)
-            method = args.method or MODEL_METHOD
-            lines = sweep_table(groups, method) + [''] + sweep_verdicts(groups, method)
+            values = sweep_values(group_by_setting(args.runs, args.named),
+                                  args.method or MODEL_METHOD)
+            lines = sweep_table(values) + [''] + sweep_verdicts(values)
             text = '\n'.join(lines) + '\n'
         else:
             runs = read_runs(args.runs, [args.method] if args.method else
