@@ -317,7 +317,8 @@ def _sweeps(warmup, seed_jsons, warmup_jsons, cluster_jsons) -> str:
              'seeds above)', warmup_jsons, bundled,
              f'results/warmup/*.json --named w{warmup} results/eval.json '
              'results/eval_long.json results/seeds/*.json'),
-            ('Label clusters k (k-means labels; README, Model: labels worth forecasting)',
+            ('Label clusters k (k-means labels, train files only, a short schedule: README, '
+             'Model: labels worth forecasting)',
              cluster_jsons, [], 'results/clusters/*.json')):
         if not runs:
             parts.append(f'{title}: not evaluated.')
