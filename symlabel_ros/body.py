@@ -88,9 +88,17 @@ def lowest_ankle(history: np.ndarray) -> np.ndarray:
     return np.asarray(history)[..., ANKLES, 2].min(axis=(-1, -2))
 
 
+def _median_over_frames(values: np.ndarray) -> np.ndarray:
+    """np.median(values, axis=1) by selection of the middle two (a third of its time)."""
+    frames = values.shape[1]
+    middle = [(frames - 1) // 2, frames // 2]
+    part = np.partition(values, middle, axis=1)
+    return 0.5 * (part[:, middle[0]] + part[:, middle[1]])
+
+
 def person_bones(history: np.ndarray) -> np.ndarray:
     """Return bone lengths [P, 16]: their median over the history (robust to jitter)."""
-    return np.median(bone_lengths(history), axis=1)
+    return _median_over_frames(bone_lengths(history))
 
 
 def body_size(bones: np.ndarray) -> np.ndarray:
@@ -165,7 +173,7 @@ class PersonFrame:
         history = np.asarray(history, dtype=float)
         vectors = _matrix_over_joints(_INCIDENCE, history)
         lengths = np.sqrt(np.einsum('...i,...i->...', vectors, vectors))
-        frame = cls._of(history, np.median(lengths, axis=1))
+        frame = cls._of(history, _median_over_frames(lengths))
         steps = vectors * (REFERENCE_BONES / np.maximum(lengths, 1e-9))[..., None]
         pelvis = frame.rigid.to_model(history[:, :, _PELVIS])
         pelvis *= frame._scale_like(pelvis)

@@ -9,7 +9,7 @@ caller's frame with the inverse, so global translation is kept. ``body.PersonFra
 adds the person's floor estimate and body on top of it.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -20,12 +20,27 @@ _SHOULDERS = (JOINT_INDEX['l_shoulder'], JOINT_INDEX['r_shoulder'])
 _PELVIS = JOINT_INDEX['pelvis']
 
 
-@dataclass
+@dataclass(frozen=True)
 class ModelFrame:
-    """Per-person origin [P, 3] (z: the floor) and heading yaw [P] in the world frame."""
+    """
+    Per-person origin [P, 3] (z: the floor) and heading yaw [P] in the world frame.
+
+    Frozen: the rotations are made once (a forecast turns joints three times), so a new
+    yaw needs a new frame.
+    """
 
     origin: np.ndarray
     yaw: np.ndarray
+    # Row vectors times this turn world into model coordinates; its transpose turns back.
+    _to_model: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        rot = np.zeros((len(self.yaw), 3, 3))   # R(yaw): model -> world for column vectors
+        rot[:, 0, 0], rot[:, 0, 1] = c, -s
+        rot[:, 1, 0], rot[:, 1, 1] = s, c
+        rot[:, 2, 2] = 1.0
+        object.__setattr__(self, '_to_model', rot)
 
     @classmethod
     def from_pose(cls, pose: np.ndarray, floor=0.0) -> 'ModelFrame':
@@ -44,26 +59,26 @@ class ModelFrame:
         origin[:, 2] = floor
         return cls(origin, yaw)
 
-    def _rotate(self, joints: np.ndarray, sign: float) -> np.ndarray:
-        """Turn [P, ..., 3] joints by sign * yaw about z (a batched matmul: fast)."""
-        c, s = np.cos(self.yaw), np.sin(sign * self.yaw)
-        rot = np.zeros((len(self.yaw), 3, 3))
-        rot[:, 0, 0], rot[:, 0, 1] = c, -s
-        rot[:, 1, 0], rot[:, 1, 1] = s, c
-        rot[:, 2, 2] = 1.0
+    def turned(self, extra_yaw: np.ndarray) -> 'ModelFrame':
+        """Return this frame turned by ``extra_yaw`` [P] more about z (same origin)."""
+        return ModelFrame(self.origin, self.yaw + extra_yaw)
+
+    def _rotate(self, joints: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+        """Row vectors [P, ..., 3] times per-person matrices [P, 3, 3] (a batched matmul)."""
         flat = joints.reshape(joints.shape[0], -1, 3)
-        return (flat @ rot.transpose(0, 2, 1)).reshape(joints.shape)
+        return (flat @ matrix).reshape(joints.shape)
 
     def turn_to_model(self, vectors: np.ndarray) -> np.ndarray:
         """World vectors [P, ..., 3] (directions, offsets) turned into the model frame."""
-        return self._rotate(vectors, -1.0)
+        return self._rotate(vectors, self._to_model)
 
     def to_model(self, joints: np.ndarray) -> np.ndarray:
         """World joints [P, ..., 3] to the model frame."""
         shifted = joints.reshape(joints.shape[0], -1, 3) - self.origin[:, None]
-        return self._rotate(shifted, -1.0).reshape(joints.shape)
+        return self._rotate(shifted, self._to_model).reshape(joints.shape)
 
     def to_world(self, joints: np.ndarray) -> np.ndarray:
         """Model-frame joints [P, ..., 3] back to the world frame."""
-        turned = self._rotate(joints, 1.0).reshape(joints.shape[0], -1, 3)
-        return (turned + self.origin[:, None]).reshape(joints.shape)
+        turned = self._rotate(joints, self._to_model.transpose(0, 2, 1))
+        return (turned.reshape(joints.shape[0], -1, 3) + self.origin[:, None]).reshape(
+            joints.shape)

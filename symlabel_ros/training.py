@@ -214,8 +214,8 @@ class WindowSampler:
         frame = PersonFrame.from_history(noisy[:, :t])
         jitter = self.rng.uniform(-1, 1, len(picks)) * np.radians(cfg.yaw_jitter_deg)
         any_heading = self.rng.random(len(picks)) < cfg.any_heading_share
-        frame.rigid.yaw += np.where(any_heading, self.rng.uniform(-np.pi, np.pi, len(picks)),
-                                    jitter)
+        frame.rigid = frame.rigid.turned(
+            np.where(any_heading, self.rng.uniform(-np.pi, np.pi, len(picks)), jitter))
         inputs = frame.to_model(noisy[:, :t]).reshape(len(picks), t, -1)
         targets = frame.to_model(clean).reshape(len(picks), self.length, -1)
         return (torch.from_numpy(inputs.astype(np.float32)),

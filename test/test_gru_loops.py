@@ -4,7 +4,7 @@
 The compiled GRU loops compute what the numpy engine's loops compute.
 
 Each loop is run on random weights against inference.NumpyLoops, for 1 to 9
-persons (the kernel works in groups of 4, 2 and 1 persons and blocks of 24, 32 or 8
+persons (the kernel works in groups of 4, 2 and 1 persons and blocks of 24, 32, 64 or 8
 columns, so these sizes reach every remainder) and widths that are not multiples of the
 blocks. The whole forecast of
 both loop kinds is compared in test_reference. Tolerances follow from float32 arithmetic
@@ -98,6 +98,17 @@ def test_gates_saturate_without_overflow():
     out = COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state)
     assert np.isfinite(out).all()
     float32.assert_close(out, gru.run(gates, state), float32.tolerance(1.0, 8), 'GRU states')
+
+
+def test_read_only_arrays_are_read_as_they_are():
+    # Weights memory-mapped or shared read-only have no writable buffer to point at.
+    rng = np.random.default_rng(0)
+    gru = _gru(rng, 7, 40)
+    gates, state = _random(rng, 2, 11, 120), _random(rng, 2, 40)
+    locked = gru.w_hidden.copy()
+    locked.setflags(write=False)
+    np.testing.assert_array_equal(COMPILED_LOOPS.run(gates, locked, gru.b_hidden, state),
+                                  COMPILED_LOOPS.run(gates, gru.w_hidden, gru.b_hidden, state))
 
 
 def test_arrays_of_another_layout_are_refused():

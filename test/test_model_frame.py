@@ -28,3 +28,14 @@ def test_frame_ignores_world_yaw_and_offset(cmu_root):
     moved = turn_about_z(pose, -1.3, [0.5, 7.0, 0.0])
     b = ModelFrame.from_pose(moved[None, -1]).to_model(moved[None])
     np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_a_turned_frame_sees_the_person_turned_the_other_way(cmu_root):
+    # Training shows each window from a random heading this way (training.py).
+    pose = dataset.load_cmu(cmu_root, 'test')[0].joints[:10]
+    frame = ModelFrame.from_pose(pose[None, -1])
+    turned = frame.turned(np.array([0.7]))
+    expected = turn_about_z(frame.to_model(pose[None])[0], -0.7, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(turned.to_model(pose[None])[0], expected, atol=1e-12)
+    np.testing.assert_allclose(turned.to_world(turned.to_model(pose[None])), pose[None],
+                               atol=1e-12)

@@ -11,10 +11,11 @@
  * and the tests hold the two (and torch) to float32 rounding.
  *
  * Weights are [in, 3h] (input-major): a product walks them in blocks of columns (24
- * from four persons on, else 32), adding each row's slice into accumulators held in
- * registers for up to four persons at once, every person's pass over a block before the
- * next block (its weights stay in the L1 cache: 4 and 8 persons 25 % faster than one
- * pass over all columns per pair of persons). Each sum keeps its order, so no
+ * from four persons on, 64 for one person, else 32), adding each row's slice into
+ * accumulators held in registers for up to four persons at once (one person's eight
+ * accumulators keep the FMA units busier than four), every person's pass over a block
+ * before the next block (its weights stay in the L1 cache: 4 and 8 persons 25 % faster
+ * than one pass over all columns per pair of persons). Each sum keeps its order, so no
  * -ffast-math is needed and the results do not depend on the blocking.
  */
 
@@ -44,14 +45,14 @@ static inline void store8(float *p, v8 v)
 
 /*
  * out[b, j0:j0 + 8 * n] += x[b, :] @ w[:, j0:j0 + 8 * n] for persons b0 <= b < b0 + nb
- * (nb * n <= 12, nb <= 4): nb * n accumulators in registers, one load of each weight
+ * (nb * n <= 12, nb <= 4, n <= 8): nb * n accumulators in registers, one load of each weight
  * row slice for all nb persons. Inlined, so that n and nb are constants.
  */
 static inline __attribute__((always_inline)) void add_block(
     int n, int nb, int b0, int in, int width, int j0, const float *x, const float *w,
     float *out)
 {
-    v8 acc[4][4];
+    v8 acc[4][8];
     for (int b = 0; b < nb; b++) {
         for (int v = 0; v < n; v++) {
             acc[b][v] = load8(out + (long)(b0 + b) * width + j0 + 8 * v);
@@ -96,7 +97,8 @@ static inline __attribute__((always_inline)) void add_column_block(
 
 /*
  * out[b, :] += x[b, :] @ w for b < batch; x [batch, in], w [in, width]. Four persons
- * and 24 columns a block from four persons on (12 accumulators), else two and 32.
+ * and 24 columns a block from four persons on (12 accumulators), one person 64, else
+ * two and 32.
  */
 VECTOR_CLONES
 static void add_product(int batch, int in, int width, const float *x, const float *w,
@@ -108,6 +110,9 @@ static void add_product(int batch, int in, int width, const float *x, const floa
             add_column_block(3, 4, batch, in, width, j0, x, w, out);
         }
     } else {
+        for (; batch == 1 && j0 + 64 <= width; j0 += 64) {
+            add_column_block(8, 1, batch, in, width, j0, x, w, out);
+        }
         for (; j0 + 32 <= width; j0 += 32) {
             add_column_block(4, 2, batch, in, width, j0, x, w, out);
         }
