@@ -117,14 +117,16 @@ bench: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --max-case-seconds 10 --json results/benchmark.json \
 		--markdown results/benchmark.md
 
-# This checkout's Predictor.forecast against revision BASE (default: the last commit),
-# ROUNDS runs of each in turn: medians and ratios, which a loaded machine moves far less
-# than it moves two benchmark runs minutes apart (bench_output/compare.json and .md).
+# This checkout against revision BASE (default: the last commit), ROUNDS runs of each in
+# turn: medians and ratios, which a loaded machine moves far less than it moves two
+# benchmark runs minutes apart. SECTION=forecast (Predictor.forecast,
+# bench_output/compare.json and .md) or node (the node end to end, compare_node.*).
 BASE ?= HEAD
 ROUNDS ?= 3
+SECTION ?= forecast
 bench-compare: venv
-	$(BIN)/python -m symlabel_ros.bench.compare --baseline-rev $(BASE) --rounds $(ROUNDS) \
-		--data $(DATA)
+	$(ROS_ENV) $(BIN)/python -m symlabel_ros.bench.compare --baseline-rev $(BASE) \
+		--rounds $(ROUNDS) --section $(SECTION) --data $(DATA)
 
 # The node for SECONDS with PERSONS at once and id churn (one id replaced every 3 s),
 # every output subscribed, sampled every 10 s: RSS, latency, forecast age, phantom

@@ -21,6 +21,7 @@ from rclpy.serialization import serialize_message
 from symlabel_ros.bench import cli, compare, motion, report
 from symlabel_ros.ros import messages
 from symlabel_ros.ros.node_bench import cloud_stamp_and_width, K4aBytes
+from symlabel_ros.ros.node_process import NodeProcess
 
 # Where the benchmark's walkers are, at most (m): the scale of its rounding.
 BENCH_MAGNITUDE_M = 20.0
@@ -64,7 +65,7 @@ def test_a_comparison_takes_each_case_s_median_over_rounds_and_its_ratio():
     current = [results(12.0, 0.5), results(11.0, 0.4), results(13.0, 0.6)]
     rows = {row['case']: row for row in compare.compare(baseline, current)}
     one = rows['forecast persons=1 horizon=1s']
-    assert (one['baseline_ms'], one['current_ms']) == (11.0, 12.0), 'medians, not means'
+    assert (one['baseline'], one['current']) == (11.0, 12.0), 'medians, not means'
     assert one['ratio'] == 12.0 / 11.0
     assert rows['forecast persons=8 horizon=4s']['ratio'] == 0.5
     text = compare.markdown(list(rows.values()), 3, 'revision abc')
@@ -189,3 +190,42 @@ def test_a_short_soak_samples_and_finds_no_phantom_person(data_or_none, tmp_path
     assert result['verdict']['phantoms']['met']
     assert not result['verdict']['rss']['judged']  # 15 s: no first minute to judge after
     assert '## Verdict' in out_md.read_text()
+
+
+def test_node_figures_name_each_row_s_latency_and_cpu():
+    rows = [{'persons': 1, 'rate_hz': 50.0, 'node_cpu_percent': 30.0,
+             'latency_to_publication': {'median_ms': 7.5, 'p99_ms': 12.0}},
+            {'persons': 4, 'rate_hz': 50.0, 'node_cpu_percent': None}]
+    assert compare.node_figures(rows) == {
+        'node persons=1 50Hz publication median ms': 7.5,
+        'node persons=1 50Hz publication p99 ms': 12.0,
+        'node persons=1 50Hz CPU %': 30.0}   # a row without figures adds none
+
+
+def test_the_node_of_another_checkout_runs_from_that_checkout(tmp_path):
+    # A stand-in checkout whose node only says where it runs from: the comparison must
+    # start the baseline's code, not this checkout's (which -m or the editable install
+    # would put first).
+    node = tmp_path / 'symlabel_ros' / 'ros'
+    node.mkdir(parents=True)
+    (tmp_path / 'symlabel_ros' / '__init__.py').write_text('')
+    (node / '__init__.py').write_text('')
+    (node / 'node.py').write_text('import symlabel_ros\nprint("from", symlabel_ros.__file__)\n')
+    process = NodeProcess(parameters={'horizon': 1.0}, checkout=tmp_path)
+    assert process.process.wait(60) == 0
+    process.stop()
+    assert f'from {tmp_path}' in process.output(), process.output()
+
+
+def test_a_node_comparison_runs_both_nodes_in_turn(data_or_none, tmp_path):
+    out = tmp_path / 'compare.json'
+    rc = compare.main(['--section', 'node', '--baseline', str(compare.HERE), '--rounds', '1',
+                       '--persons', '1', '--seconds', '1', '--domain-id', str(domain(0)),
+                       '--json', str(out), '--markdown', str(tmp_path / 'compare.md'),
+                       '--data', data_or_none])
+    assert rc == 0
+    results = json.loads(out.read_text())
+    cases = {row['case']: row for row in results['rows']}
+    assert set(cases) == {'node persons=1 50Hz publication median ms',
+                          'node persons=1 50Hz publication p99 ms', 'node persons=1 50Hz CPU %'}
+    assert all(row['baseline'] > 0 and row['current'] > 0 for row in cases.values())

@@ -17,7 +17,7 @@ import sys
 PACKAGE = Path(__file__).resolve().parents[1] / 'symlabel_ros'
 ROS_LAYER = PACKAGE / 'ros'
 # Core modules allowed to import the ROS layer inside a function (when they run the node).
-LAZY_ROS_IMPORTS = {'bench/cli.py'}
+LAZY_ROS_IMPORTS = {'bench/cli.py', 'bench/compare.py'}
 
 
 def core_files():

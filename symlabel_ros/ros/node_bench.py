@@ -20,6 +20,7 @@ forecast age (``forecast_age_median_ms``, ``forecast_age_p99_ms``), inference re
 CPU and memory are those of the node's process tree (with its inference process).
 """
 
+from pathlib import Path
 import struct
 import time
 from typing import Callable, Dict, List, Optional, Sequence
@@ -157,10 +158,10 @@ class Recorder:
                                          {kv.key: kv.value for kv in status.values}))
 
     def start(self, parameters: Dict, domain_id: int, env: Optional[Dict] = None,
-              log=print) -> NodeProcess:
-        """Start the node on the benchmark's input topic and wait until it hears us."""
+              log=print, checkout: Optional[Path] = None) -> NodeProcess:
+        """Start the node (of ``checkout``, if given) on the benchmark's input; wait for it."""
         node = NodeProcess(domain_id, dict(BASE_PARAMETERS, **parameters),
-                           input_topic=TOPIC, env=env)
+                           input_topic=TOPIC, env=env, checkout=checkout)
         try:
             self.listener.wait_for_node(node, START_TIMEOUT, settle=1.0)
         except RuntimeError:
@@ -212,17 +213,19 @@ def _latencies(clouds: Sequence[tuple]) -> Dict:
 
 def node_rows(clips, persons: Sequence[int], rates: Sequence[float], seconds: float,
               domain_id: int, parameters: Optional[Dict] = None, env: Optional[Dict] = None,
-              log=print, on_row: Optional[Callable[[Dict], None]] = None) -> List[Dict]:
+              log=print, on_row: Optional[Callable[[Dict], None]] = None,
+              checkout: Optional[Path] = None) -> List[Dict]:
     """
     Measure the node for every (rate, persons) with every output subscribed.
 
     One node serves all rows in turn: each row's persons have ids of their own, walk
     WARMUP_S s before ``seconds`` s are measured, and have expired before the next row.
+    ``checkout``: run the node of that source tree instead (``NodeProcess``).
     """
     recorder = Recorder(domain_id)
     node, rows = None, []
     try:
-        node = recorder.start(parameters or {}, domain_id, env, log)
+        node = recorder.start(parameters or {}, domain_id, env, log, checkout)
         first_id = 1
         for rate in rates:
             for count in persons:

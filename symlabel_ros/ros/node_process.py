@@ -75,14 +75,19 @@ def parameter_text(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
+NODE_MODULE = 'symlabel_ros.ros.node_main'
+# The node module every revision has (node_main came later): another checkout's node.
+ANY_REVISION_NODE_MODULE = 'symlabel_ros.ros.node'
+
+
 def node_command(parameters: Optional[Dict] = None, input_topic: Optional[str] = None,
-                 params_file=None) -> list:
+                 params_file=None, module: str = NODE_MODULE) -> list:
     """
     Command line of the node: a parameter file, then ``-p name:=value`` overrides.
 
     ``input_topic`` remaps the skeleton input; None leaves it on ``skeletons``.
     """
-    command = [sys.executable, '-m', 'symlabel_ros.ros.node_main', '--ros-args']
+    command = [sys.executable, '-m', module, '--ros-args']
     if params_file:
         command += ['--params-file', str(params_file)]
     for name, value in (parameters or {}).items():
@@ -97,12 +102,16 @@ class NodeProcess:
     The node as a child process with its output in a log file.
 
     ``log_path`` keeps the log there; without it the log is a temporary file, read into
-    memory and removed when the node stops (``output()`` still returns it).
+    memory and removed when the node stops (``output()`` still returns it). ``checkout``
+    runs the node of another source tree (a built checkout of any revision): its folder
+    first on the path and the working directory (``-m`` puts that first), its bundled
+    weights.
     """
 
     def __init__(self, domain_id: Optional[int] = None, parameters: Optional[Dict] = None,
                  input_topic: Optional[str] = None, params_file=None,
-                 env: Optional[Dict[str, str]] = None, log_path=None, cwd=None):
+                 env: Optional[Dict[str, str]] = None, log_path=None, cwd=None,
+                 checkout: Optional[Path] = None):
         if log_path is None:
             self._log = tempfile.NamedTemporaryFile('w+', suffix='.log', delete=False)
             self._temporary = True
@@ -111,10 +120,16 @@ class NodeProcess:
             self._temporary = False
         self.log_path = Path(self._log.name)
         self._text = None
+        module, env = NODE_MODULE, dict(env or {})
+        if checkout is not None:
+            module, cwd = ANY_REVISION_NODE_MODULE, str(checkout)
+            env['PYTHONPATH'] = os.pathsep.join(
+                [str(checkout)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep)
+                                   if p])
         self.process = subprocess.Popen(
-            node_command(parameters, input_topic, params_file),
-            env=ros_env(domain_id, **(env or {})), stdout=self._log,
-            stderr=subprocess.STDOUT, cwd=cwd)
+            node_command(parameters, input_topic, params_file, module),
+            env=ros_env(domain_id, **env), stdout=self._log, stderr=subprocess.STDOUT,
+            cwd=cwd)
 
     @property
     def pid(self) -> int:
