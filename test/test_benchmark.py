@@ -67,9 +67,11 @@ def test_a_comparison_takes_each_case_s_median_over_rounds_and_its_ratio():
     one = rows['forecast persons=1 horizon=1s']
     assert (one['baseline'], one['current']) == (11.0, 12.0), 'medians, not means'
     assert one['ratio'] == 12.0 / 11.0
+    assert one['baseline_range'] == [10.0, 30.0] and one['current_range'] == [11.0, 13.0]
     assert rows['forecast persons=8 horizon=4s']['ratio'] == 0.5
     text = compare.markdown(list(rows.values()), 3, 'revision abc')
     assert 'Median ratio over 2 cases: 0.795' in text and '| 1.091 |' in text
+    assert '| 11.000 (10.000-30.000) | 12.000 (11.000-13.000) |' in text
 
 
 def test_a_comparison_times_both_checkouts_in_turn(data_or_none, tmp_path):

@@ -68,15 +68,23 @@ def node_figures(rows: Sequence[Dict]) -> Dict[str, float]:
 
 def compare(baseline_runs: Sequence[Dict[str, float]],
             current_runs: Sequence[Dict[str, float]]) -> List[Dict]:
-    """Rows per case both sides measured: median over rounds of each and their ratio."""
+    """Rows per case both sides measured: median and range over rounds, the medians' ratio."""
     every = list(baseline_runs) + list(current_runs)
     rows = []
     for key in [k for k in baseline_runs[0] if all(k in run for run in every)]:
-        base = float(np.median([run[key] for run in baseline_runs]))
-        current = float(np.median([run[key] for run in current_runs]))
-        rows.append({'case': key, 'baseline': base, 'current': current,
-                     'ratio': current / base if base > 0 else float('nan')})
+        base = [float(run[key]) for run in baseline_runs]
+        current = [float(run[key]) for run in current_runs]
+        middle = float(np.median(base)), float(np.median(current))
+        rows.append({'case': key, 'baseline': middle[0], 'current': middle[1],
+                     'ratio': middle[1] / middle[0] if middle[0] > 0 else float('nan'),
+                     'baseline_range': [min(base), max(base)],
+                     'current_range': [min(current), max(current)]})
     return rows
+
+
+def _with_range(row: Dict, side: str) -> str:
+    low, high = row[f'{side}_range']
+    return f'{row[side]:.3f} ({low:.3f}-{high:.3f})'
 
 
 def markdown(rows: Sequence[Dict], rounds: int, baseline: str, note: str = '',
@@ -88,10 +96,10 @@ def markdown(rows: Sequence[Dict], rounds: int, baseline: str, note: str = '',
         lines += [note, '']
     lines += [f'Baseline: {baseline}; {rounds} rounds, alternating which runs first; '
               f'{measure}.', '',
-              '| case | baseline | this checkout | ratio |',
+              '| case | baseline (range over rounds) | this checkout (range) | ratio |',
               '| --- | ---: | ---: | ---: |']
-    lines += [f"| {row['case']} | {row['baseline']:.3f} | {row['current']:.3f} | "
-              f"{row['ratio']:.3f} |" for row in rows]
+    lines += [f"| {row['case']} | {_with_range(row, 'baseline')} | "
+              f"{_with_range(row, 'current')} | {row['ratio']:.3f} |" for row in rows]
     if ratios:
         lines += ['', f'Median ratio over {len(ratios)} cases: {np.median(ratios):.3f} '
                   f'(range {min(ratios):.3f}-{max(ratios):.3f}).']
