@@ -63,22 +63,18 @@ class ModelFrame:
         """Return this frame turned by ``extra_yaw`` [P] more about z (same origin)."""
         return ModelFrame(self.origin, self.yaw + extra_yaw)
 
-    def _rotate(self, joints: np.ndarray, matrix: np.ndarray) -> np.ndarray:
-        """Row vectors [P, ..., 3] times per-person matrices [P, 3, 3] (a batched matmul)."""
-        flat = joints.reshape(joints.shape[0], -1, 3)
-        return (flat @ matrix).reshape(joints.shape)
-
     def turn_to_model(self, vectors: np.ndarray) -> np.ndarray:
         """World vectors [P, ..., 3] (directions, offsets) turned into the model frame."""
-        return self._rotate(vectors, self._to_model)
+        return (vectors.reshape(vectors.shape[0], -1, 3) @ self._to_model).reshape(
+            vectors.shape)
 
     def to_model(self, joints: np.ndarray) -> np.ndarray:
         """World joints [P, ..., 3] to the model frame."""
         shifted = joints.reshape(joints.shape[0], -1, 3) - self.origin[:, None]
-        return self._rotate(shifted, self._to_model).reshape(joints.shape)
+        return (shifted @ self._to_model).reshape(joints.shape)
 
     def to_world(self, joints: np.ndarray) -> np.ndarray:
         """Model-frame joints [P, ..., 3] back to the world frame."""
-        turned = self._rotate(joints, self._to_model.transpose(0, 2, 1))
-        return (turned.reshape(joints.shape[0], -1, 3) + self.origin[:, None]).reshape(
+        flat = joints.reshape(joints.shape[0], -1, 3)
+        return (flat @ self._to_model.transpose(0, 2, 1) + self.origin[:, None]).reshape(
             joints.shape)

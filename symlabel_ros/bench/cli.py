@@ -35,6 +35,11 @@ def _numbers(text: str, kind=int) -> List:
     return [kind(x) for x in text.split(',') if x.strip()]
 
 
+def default_domain_id() -> int:
+    """DDS domain of a node run: ROS_DOMAIN_ID, else 87."""
+    return int(os.environ.get('ROS_DOMAIN_ID', '87') or 87)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='symlabel_bench', formatter_class=argparse.ArgumentDefaultsHelpFormatter,
@@ -64,8 +69,7 @@ def _parser() -> argparse.ArgumentParser:
                              '3 s of warm-up)')
     parser.add_argument('--rates', default='30,50',
                         help='node section: input rates (Hz) of the k4a markers')
-    parser.add_argument('--domain-id', type=int,
-                        default=int(os.environ.get('ROS_DOMAIN_ID', '87') or 87),
+    parser.add_argument('--domain-id', type=int, default=default_domain_id(),
                         help='DDS domain of the node run (ROS_DOMAIN_ID, else 87)')
     parser.add_argument('--node-threads', default='default',
                         help='OMP_NUM_THREADS of the node process, one run each: a number '

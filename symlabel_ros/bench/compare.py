@@ -32,8 +32,8 @@ from typing import Callable, Dict, List, Sequence
 import numpy as np
 
 from symlabel_ros import dataset
-from symlabel_ros.bench import forecast_timer, motion
-from symlabel_ros.bench.cli import OUTPUT
+from symlabel_ros.bench import forecast_timer, motion, proc
+from symlabel_ros.bench.cli import default_domain_id, OUTPUT
 
 HERE = Path(__file__).resolve().parents[2]   # this checkout's root
 MOTION_FRAMES = 400
@@ -108,8 +108,7 @@ def markdown(rows: Sequence[Dict], rounds: int, baseline: str, note: str = '',
 
 def _time_checkout(tree: Path, history: Path, args, out: Path) -> Dict[str, float]:
     """Run the timer with the package of ``tree`` first on the path."""
-    env = dict(os.environ, OMP_NUM_THREADS='1', PYTHONPATH=os.pathsep.join(
-        [str(tree)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]))
+    env = dict(os.environ, OMP_NUM_THREADS='1', PYTHONPATH=proc.path_with_first(tree))
     subprocess.run([sys.executable, forecast_timer.__file__, '--history', str(history),
                     '--persons', args.persons, '--horizons', args.horizons,
                     '--repeats', str(args.repeats), '--json', str(out)],
@@ -158,8 +157,7 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument('--rate', type=float, default=50.0, help='node: input rate (Hz)')
     parser.add_argument('--seconds', type=float, default=6.0,
                         help='node: measured seconds of input per row (after 3 s of warm-up)')
-    parser.add_argument('--domain-id', type=int,
-                        default=int(os.environ.get('ROS_DOMAIN_ID', '87') or 87),
+    parser.add_argument('--domain-id', type=int, default=default_domain_id(),
                         help='node: DDS domain (ROS_DOMAIN_ID, else 87)')
     parser.add_argument('--data', default=dataset.DEFAULT_CMU_ROOT,
                         help='CMU-Mocap folder of the walking (without it: the bundled clip)')

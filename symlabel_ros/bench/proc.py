@@ -16,6 +16,12 @@ import time
 from typing import Dict, List, Optional
 
 
+def path_with_first(tree) -> str:
+    """PYTHONPATH with the source tree ``tree`` first: a child imports that checkout's package."""
+    rest = [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]
+    return os.pathsep.join([str(tree)] + rest)
+
+
 def rss_mb(pid='self') -> Dict[str, float]:
     """Resident and peak resident memory of one process (MB): rss_mb, peak_rss_mb."""
     out = {}

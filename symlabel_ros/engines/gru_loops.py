@@ -39,8 +39,8 @@ def _ptr(array: np.ndarray) -> int:
     if array.dtype != np.float32 or not array.flags.c_contiguous:
         raise ValueError(f'gru_loops takes C-contiguous float32 arrays, not {array.dtype} '
                          f'{"C" if array.flags.c_contiguous else "non-C"}-ordered')
-    # Through the buffer protocol: a fifth of array.ctypes.data's 1.6 us, and a forecast
-    # passes about 45 arrays. Read-only or empty arrays have no writable buffer.
+    # Through the buffer protocol: several times cheaper than array.ctypes.data, and a
+    # forecast passes about 45 arrays. Read-only or empty arrays have no writable buffer.
     try:
         return ctypes.addressof(ctypes.c_char.from_buffer(array))
     except (TypeError, ValueError):

@@ -38,6 +38,8 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
+from symlabel_ros.bench import proc
+
 NODE = '/symlabel'
 INPUT = 'skeletons'  # the node's input topic, unremapped
 OUTPUTS = {
@@ -123,9 +125,7 @@ class NodeProcess:
         module, env = NODE_MODULE, dict(env or {})
         if checkout is not None:
             module, cwd = ANY_REVISION_NODE_MODULE, str(checkout)
-            env['PYTHONPATH'] = os.pathsep.join(
-                [str(checkout)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep)
-                                   if p])
+            env['PYTHONPATH'] = proc.path_with_first(checkout)
         self.process = subprocess.Popen(
             node_command(parameters, input_topic, params_file, module),
             env=ros_env(domain_id, **env), stdout=self._log, stderr=subprocess.STDOUT,
