@@ -13,9 +13,9 @@ from std_msgs.msg import ColorRGBA
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
-from symlabel_ros.pipeline import stamp_seconds
+from symlabel_ros.pipeline import Publication, stamp_seconds
 from symlabel_ros.resample import DT
-from symlabel_ros.ros import marker_cdr, markers, messages
+from symlabel_ros.ros import marker_cdr, markers, messages, outputs
 from symlabel_ros.ros.marker_cdr import MalformedMessage
 from symlabel_ros.ros.trajectory_cdr import trajectory_cdr
 from symlabel_ros.skeleton import BONES, JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES
@@ -332,3 +332,16 @@ def test_vanished_persons_lose_every_marker():
     assert {(m.ns, m.id) for m in msg.markers} == (
         {('observed', 40), ('label', 40)}
         | {('forecast', 40 + k) for k in range(markers.FORECAST_SLOTS)})
+
+
+def test_outputs_come_points_first_and_only_those_wanted():
+    """The node publishes each output as it is built: the guard's point cloud first."""
+    poses = np.random.default_rng(0).normal(size=(2, 5, 17, 3))
+    publication = Publication(messages.make_header('map', 12.5), (3, 7), poses[:, 0],
+                              np.zeros(2, int), poses, np.tile(np.arange(1, 6) * DT, (2, 1)),
+                              np.zeros((2, 5), int), ['3: walking', '7: walking'], 0.1)
+    built = outputs.build(publication, set(outputs.TOPICS))
+    assert next(built)[0] == 'points'   # made before any other output is built
+    assert [name for name, _ in built] == ['trajectory', 'labels', 'markers']
+    assert [name for name, _ in outputs.build(publication, {'markers', 'points'})] == \
+        ['points', 'markers']

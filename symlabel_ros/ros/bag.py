@@ -207,7 +207,7 @@ def output_messages(event: Event, forecast, settings: Settings, rows: slice) -> 
     if publication is None:
         return {}
     wanted = {name for name, topic in OUTPUT_NAMES.items() if topic in settings.topics}
-    return {OUTPUT_NAMES[name]: msg for name, msg in outputs.build(publication, wanted).items()}
+    return {OUTPUT_NAMES[name]: msg for name, msg in outputs.build(publication, wanted)}
 
 
 def batches(events: Sequence[Event], size: int) -> Iterator[List[Event]]:

@@ -333,7 +333,7 @@ class SymlabelNode(Node):
                                                      forecast, horizon)
         if publication is None:
             return
-        for name, msg in outputs.build(publication, wanted).items():
+        for name, msg in outputs.build(publication, wanted):
             self._outputs[name].publish(msg)
         age = self.get_clock().now().nanoseconds * 1e-9 - stamp_seconds(header.stamp)
         with self._lock:

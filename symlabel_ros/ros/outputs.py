@@ -7,7 +7,7 @@ One builder for the node and the bag analysis, so that a bag's forecast.bag hold
 the live node publishes.
 """
 
-from typing import Collection, Dict
+from typing import Collection, Iterator, Tuple
 
 from sensor_msgs.msg import PointCloud2
 from std_msgs.msg import String
@@ -27,22 +27,23 @@ TOPICS = {
 }
 
 
-def build(publication: Publication, wanted: Collection[str]) -> Dict[str, object]:
+def build(publication: Publication, wanted: Collection[str]) -> Iterator[Tuple[str, object]]:
     """
-    Build the wanted outputs (names of TOPICS) of one publication.
+    Build the wanted outputs (names of TOPICS) of one publication, one at a time.
 
-    The trajectory comes serialised (bytes, which publishers and bag writers take):
-    as an rclpy message it cost more than the forecast.
+    In the order of TOPICS, points first: the node publishes each as it comes, so the
+    point cloud a guard reads is not held back while the others are built. The
+    trajectory comes serialised (bytes, which publishers and bag writers take): as an
+    rclpy message it cost more than the forecast.
     """
-    p, out = publication, {}
+    p = publication
     if 'points' in wanted:
-        out['points'] = messages.forecast_points(p.header, p.ids, p.observed,
+        yield 'points', messages.forecast_points(p.header, p.ids, p.observed,
                                                  p.current_labels, p.poses, p.ahead, p.labels)
     if 'trajectory' in wanted:
-        out['trajectory'] = trajectory_cdr(p.header, p.ids, p.poses, p.ahead.max(axis=0))
+        yield 'trajectory', trajectory_cdr(p.header, p.ids, p.poses, p.ahead.max(axis=0))
     if 'labels' in wanted:
-        out['labels'] = messages.labels_message(p.lines)
+        yield 'labels', messages.labels_message(p.lines)
     if 'markers' in wanted:
-        out['markers'] = markers.forecast_markers(p.header, p.ids, p.observed, p.poses,
+        yield 'markers', markers.forecast_markers(p.header, p.ids, p.observed, p.poses,
                                                   p.horizon, p.lines)
-    return out
