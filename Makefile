@@ -47,8 +47,8 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test colcon-test demo bench bench-compare soak train eval model-card lint clean \
-	distclean
+.PHONY: venv test colcon-test demo bench bench-compare soak train train-seed eval model-card \
+	lint clean distclean
 
 venv: $(STAMP)
 
@@ -137,18 +137,49 @@ soak: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --soak $(SECONDS) --persons $(PERSONS) \
 		--json results/soak.json --markdown results/soak.md
 
-# The bundled model and its ablation without labels, side by side (one core each); the
-# model's f_F is then trained again on top of it (stage label_forecaster, f_L and f_G
-# frozen), then f_G of both (stage pose_generator: the same 12 epochs for each).
-train: venv
-	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml) & main=$$!; \
-	($(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml && \
+# A labels model and its ablation without labels, side by side (one core each), through
+# the same stages: the labels model's f_F is trained again on top of it (stage
+# label_forecaster, f_L and f_G frozen), then f_G of both (stage pose_generator: the same
+# 12 epochs for each). $(1): the labels model, $(2): the ablation, $(3): the checkpoint
+# folder, $(4): flags for every run. Each stage rewrites the file it starts from.
+define train_pair
+	mkdir -p $(dir $(1)) $(dir $(2)) $(3)
+	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml --output $(1) \
+	   --checkpoint $(3)/default.pt $(4) && \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml \
+	   --init $(1) --output $(1) --checkpoint $(3)/label_forecaster.pt $(4) && \
 	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
-	   --init $(ABLATION) --output $(ABLATION) \
-	   --checkpoint checkpoints/pose_generator_no_labels.pt) & ablation=$$!; \
+	   --init $(1) --output $(1) --checkpoint $(3)/pose_generator.pt $(4)) & main=$$!; \
+	($(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml --output $(2) \
+	   --checkpoint $(3)/no_labels.pt $(4) && \
+	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
+	   --init $(2) --output $(2) --checkpoint $(3)/pose_generator_no_labels.pt $(4)) \
+	   & ablation=$$!; \
 	wait $$main && wait $$ablation
+endef
+
+# Extra symlabel_train flags for every run of train and train-seed (e.g. --threads 2).
+TRAIN_FLAGS ?=
+
+# The bundled model and its ablation.
+train: venv
+	$(call train_pair,$(MODEL),$(ABLATION),checkpoints,$(TRAIN_FLAGS))
+
+# Another seed of both (seeds/SEED/, ignored by git), trained as the bundled pair, then
+# scored on the test split into results/seeds/, which make model-card and
+# symlabel_ros.evaluation.seeds compare with the bundled pair (seed 0).
+SEED_DIR = seeds/$(SEED)
+train-seed: venv
+	@[[ "$(SEED)" =~ ^[0-9]+$$ ]] || { echo 'usage: make train-seed SEED=S (S: 1, 2, ...)'; exit 2; }
+	$(call train_pair,$(SEED_DIR)/labels.pt,$(SEED_DIR)/no_labels.pt,checkpoints/seed$(SEED),\
+	  --seed $(SEED) $(TRAIN_FLAGS))
+	@mkdir -p results/seeds
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test \
+		--methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
+		--ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_strided.json
+	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
+		--methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
+		--ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_long.json
 
 eval: venv
 	@mkdir -p results
