@@ -19,7 +19,9 @@ sgd_lr: 0.0001
 speeds: [0.85, 1.0, 1.15]
 mirror: true
 yaw_jitter_deg: 10.0
-any_heading_share: 0.5   # windows seen from a random heading (any walking direction)
+# Windows seen from a random heading (any walking direction), although the node always
+# shows the person facing +x: chosen on validation over 0.0 and 1.0 (README, Model).
+any_heading_share: 0.5
 action_balance: 0.75    # 0: windows uniformly, 1: actions uniformly
 # f_G is fed the network's own labels (f_L, then f_F free-running) in this share of the
 # windows, the ground truth in the others; the paper feeds the ground truth only (0.0).
