@@ -141,9 +141,9 @@ soak: venv
 # the same stages: the labels model's f_F is trained again on top of it (stage
 # label_forecaster, f_L and f_G frozen), then f_G of both (stage pose_generator: the same
 # 12 epochs for each). $(1): the labels model, $(2): the ablation, $(3): the checkpoint
-# folder, $(4): flags for every run. Each stage rewrites the file it starts from.
+# folder, $(4): flags for every run. Each stage rewrites the file it starts from;
+# symlabel_train makes the folders it writes into.
 define train_pair
-	mkdir -p $(dir $(1)) $(dir $(2)) $(3)
 	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml --output $(1) \
 	   --checkpoint $(3)/default.pt $(4) && \
 	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml \
@@ -158,7 +158,7 @@ define train_pair
 	wait $$main && wait $$ablation
 endef
 
-# Extra symlabel_train flags for every run of train and train-seed (e.g. --threads 2).
+# Extra symlabel_train flags for every run of train and train-seed (e.g. --resume).
 TRAIN_FLAGS ?=
 
 # The bundled model and its ablation.
@@ -174,12 +174,11 @@ train-seed: venv
 	$(call train_pair,$(SEED_DIR)/labels.pt,$(SEED_DIR)/no_labels.pt,checkpoints/seed$(SEED),\
 	  --seed $(SEED) $(TRAIN_FLAGS))
 	@mkdir -p results/seeds
-	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test \
-		--methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
-		--ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_strided.json
-	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
-		--methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
-		--ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_long.json
+	for protocol in strided long; do \
+	  $(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol $$protocol \
+	    --methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
+	    --ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_$$protocol.json; \
+	done
 
 eval: venv
 	@mkdir -p results
