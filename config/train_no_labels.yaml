@@ -24,13 +24,15 @@ predicted_label_share: 0.0  # f_G sees no labels here: the share would change no
 # one body, one floor and clean markers. Bodies 0.6-1.2 times the size (exact by the
 # person frame), each bone +-15 %, hip / shoulder / spine / head points moved by about
 # 2.5 cm as other trackers place them, tilts up to 5 degrees, tracker noise up to 20 mm
-# on the observed frames of half the windows, and 10 % of windows people standing idle.
+# on the observed frames of a quarter of the windows (half: 2.5 % worse at 1 s on
+# validation, README "Tried on the validation files"), and 10 % of windows people standing
+# idle.
 body_scale_range: [0.6, 1.2]
 bone_scale: 0.15
 joint_offset_m: 0.025
 tilt_max_deg: 5.0
 jitter_max_m: 0.02
-jitter_share: 0.5
+jitter_share: 0.25
 idle_share: 0.1
 idle_sway_m: 0.005
 # The schedule above was chosen with the validation files held out; the bundled weights

@@ -28,7 +28,7 @@ bone_scale: 0.15
 joint_offset_m: 0.025
 tilt_max_deg: 5.0
 jitter_max_m: 0.02
-jitter_share: 0.5
+jitter_share: 0.25
 idle_share: 0.1
 idle_sway_m: 0.005
 # f_G fed the network's own labels in every window: what it gets at inference.

@@ -308,22 +308,19 @@ def _over_seeds(seed_jsons) -> str:
             + '\n'.join(seeds.verdict_table(runs)))
 
 
-def _sweeps(warmup, seed_jsons, warmup_jsons, cluster_jsons) -> str:
+def _sweeps(warmup_jsons, cluster_jsons) -> str:
     """Tabulate the paper's warm-up and cluster sweeps over seeds, with their verdicts."""
     parts = ["## The paper's warm-up and clusters over seeds"]
-    bundled = [[f'w{warmup}', *seed_jsons]] if seed_jsons else []
-    for title, runs, named, command in (
-            (f'Warm-up w, each trained with its w (w = {warmup}: the bundled model and the '
-             'seeds above)', warmup_jsons, bundled,
-             f'results/warmup/*.json --named w{warmup} results/eval.json '
-             'results/eval_long.json results/seeds/*.json'),
+    for title, runs, command in (
+            ('Warm-up w, each trained with its w (all of them, w = 24 included, with the '
+             'configuration before the tracker noise went to a quarter of the windows: '
+             'README, Model: the warm-up w)', warmup_jsons, 'results/warmup/*.json'),
             ('Label clusters k (k-means labels, train files only, a short schedule: README, '
-             'Model: labels worth forecasting)',
-             cluster_jsons, [], 'results/clusters/*.json')):
+             'Model: labels worth forecasting)', cluster_jsons, 'results/clusters/*.json')):
         if not runs:
             parts.append(f'{title}: not evaluated.')
             continue
-        values = seeds.sweep_values(seeds.group_by_setting([Path(p) for p in runs], named),
+        values = seeds.sweep_values(seeds.group_by_setting([Path(p) for p in runs]),
                                     seeds.MODEL_METHOD)
         parts.append(f'{title}; MPJPE in mm, mean (range) over the runs '
                      f'(`python -m symlabel_ros.evaluation.seeds --sweep {command}`):\n\n'
@@ -363,7 +360,7 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         _robustness(robust_json, long_json, report),
         _long_term(long_json),
         _over_seeds(seed_jsons),
-        _sweeps(info['config']['warmup'], seed_jsons, warmup_jsons, cluster_jsons),
+        _sweeps(warmup_jsons, cluster_jsons),
         '## Reproduce\n```\nmake train        # both models (config/train.yaml, '
         'config/train_no_labels.yaml)\nmake eval         # results/eval*.json, .md, .png '
         '(strided, long and robust protocols)\nmake model-card   # this file\n```',

@@ -60,16 +60,15 @@ def test_card_gives_the_verdict_over_seeds(cmu_root):
 
 
 def test_card_gives_the_warm_up_and_cluster_sweeps_over_seeds(cmu_root):
-    """Issue 13: each trained w and k over its seeds, the bundled model among the w."""
-    runs = [RESULTS, RESULTS.with_name('eval_long.json')] + sorted(
-        (RESULTS.parent / 'seeds').glob('*.json'))
+    """Issue 13: each trained w and k over its seeds, the bundled model's w among them."""
     sweep = sorted((RESULTS.parent / 'warmup').glob('w*.json'))
     clusters = sorted((RESULTS.parent / 'clusters').glob('k*.json'))
-    card = model_card.model_card(BUNDLED_MODEL, RESULTS, cmu_root, seed_jsons=runs,
-                                 warmup_jsons=sweep, cluster_jsons=clusters)
+    card = model_card.model_card(BUNDLED_MODEL, RESULTS, cmu_root, warmup_jsons=sweep,
+                                 cluster_jsons=clusters)
     section = card.split("## The paper's warm-up and clusters over seeds")[1]
     bundled = model_card.Predictor.load(BUNDLED_MODEL).training_info['config']['warmup']
-    trained = {model_card.seeds.setting_of(p) for p in sweep} | {f'w = {bundled}'}
+    trained = {model_card.seeds.setting_of(p) for p in sweep}
+    assert f'w = {bundled}' in trained
     for setting in trained:
         assert f'| {setting} | 3 |' in section, setting
     assert 'World frame at 1000 ms (test): best w = ' in section
