@@ -312,9 +312,9 @@ def _sweeps(warmup_jsons, cluster_jsons) -> str:
     """Tabulate the paper's warm-up and cluster sweeps over seeds, with their verdicts."""
     parts = ["## The paper's warm-up and clusters over seeds"]
     for title, runs, command in (
-            ('Warm-up w, each trained with its w (all of them, w = 24 included, with the '
-             'configuration before the tracker noise went to a quarter of the windows: '
-             'README, Model: the warm-up w)', warmup_jsons, 'results/warmup/*.json'),
+            ('Warm-up w, each trained with its w (every w from its own runs, the bundled '
+             "w included, all trained with the configuration of the sweep's time: README, "
+             'Model: the warm-up w)', warmup_jsons, 'results/warmup/*.json'),
             ('Label clusters k (k-means labels, train files only, a short schedule: README, '
              'Model: labels worth forecasting)', cluster_jsons, 'results/clusters/*.json')):
         if not runs:
