@@ -24,9 +24,9 @@ predicted_label_share: 0.0  # f_G sees no labels here: the share would change no
 # one body, one floor and clean markers. Bodies 0.6-1.2 times the size (exact by the
 # person frame), each bone +-15 %, hip / shoulder / spine / head points moved by about
 # 2.5 cm as other trackers place them, tilts up to 5 degrees, tracker noise up to 20 mm
-# on the observed frames of a quarter of the windows (half: 2.5 % worse at 1 s on
-# validation, README "Tried on the validation files"), and 10 % of windows people standing
-# idle.
+# on the observed frames of a quarter of the windows (half: 216.6 against 211.0 mm at 1 s
+# on validation, README "Tried on the validation files"), and 10 % of windows people
+# standing idle.
 body_scale_range: [0.6, 1.2]
 bone_scale: 0.15
 joint_offset_m: 0.025
