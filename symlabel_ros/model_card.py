@@ -65,7 +65,9 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'f_F GRU {net["forecaster_hidden"]}; e_L GRU {net["label_encoder_hidden"]}; '
         f'e_P GRU {net["pose_encoder_hidden"]}; f_G GRU '
         f'{net["pose_encoder_hidden"] + (net["label_encoder_hidden"] if net["use_labels"] else 0)}'
-        f'; labels used by f_G: {net["use_labels"]}; {params / 1e6:.2f} M parameters.',
+        f'; labels used by f_G: {net["use_labels"]}'
+        + (' (as distributions: the softmax of f_L and f_F)' if net.get('soft_labels') else '')
+        + f'; {params / 1e6:.2f} M parameters.',
         f'- Observed frames t = {cfg["history"]}, trained future {cfg["future"]} frames, '
         f'warm-up w = {cfg["warmup"]}, 50 Hz.',
         f'- Adam lr {cfg["adam_lr"]} for {cfg["adam_epochs"]} epochs, then SGD lr '
@@ -96,9 +98,10 @@ def _stage(stage: dict) -> str:
         what = ('f_G alone (e_L, e_P and the pose decoder) trained again on the '
                 f'{data} (f_L and f_F frozen)')
         share = cfg['predicted_label_share']
-        how = ("f_G fed the network's own labels (f_L, then f_F) in "
-               + ('every window' if share >= 1.0 else
-                  f'{share:.0%} of windows, the ground truth in the others'))
+        how = ("f_G fed the network's own labels (f_L, then f_F"
+               + ('; their distributions, not one-hot' if cfg.get('soft_labels') else '')
+               + ') in ' + ('every window' if share >= 1.0 else
+                            f'{share:.0%} of windows, the ground truth in the others'))
     else:
         what = f'f_F alone trained again on the {data} (f_L, e_L, e_P and f_G frozen)'
         how = _forecaster_training(cfg)

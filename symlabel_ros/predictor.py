@@ -20,7 +20,7 @@ from threadpoolctl import threadpool_limits
 import torch
 
 from symlabel_ros.body import forecast_to_world, PersonFrame
-from symlabel_ros.engines.numpy_net import NumpyNet
+from symlabel_ros.engines.numpy_net import NumpyNet, softmax
 from symlabel_ros.engines.process import InferenceProcess
 from symlabel_ros.model.model_file import BUNDLED_MODEL, from_storable, load_network, \
     ModelFileError, stored_label_scheme
@@ -149,7 +149,7 @@ class Predictor:
             local.reshape(persons, self.history_frames, -1).astype(np.float32),
             horizon_frames, warmup)
         future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
-        observed_probs, future_probs = _softmax(observed_logits), _softmax(future_logits)
+        observed_probs, future_probs = softmax(observed_logits), softmax(future_logits)
         return Forecast(poses=forecast_to_world(frame, history, local, future),
                         labels=future_probs.argmax(-1),
                         label_probs=future_probs,
@@ -165,8 +165,3 @@ class Predictor:
             return self._numpy_net.forecast(poses, future, warmup)
         outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup)
         return tuple(x.cpu().numpy() for x in outputs)
-
-
-def _softmax(logits: np.ndarray) -> np.ndarray:
-    exp = np.exp(logits - logits.max(-1, keepdims=True))
-    return exp / exp.sum(-1, keepdims=True)

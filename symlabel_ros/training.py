@@ -75,6 +75,9 @@ class TrainConfig:
     # observed frames, f_F's free-running forecast after them) instead of the ground
     # truth: what f_G sees at inference. 0 is the paper's training (DESIGN.md).
     predicted_label_share: float = 0.0
+    # f_G fed the network's labels as distributions (NetConfig.soft_labels); the stage
+    # pose_generator sets it on the model file it trains, the other stages keep the file's.
+    soft_labels: bool = False
     # Bodies and trackers CMU does not hold (augment.augment_windows): an overall scale,
     # each bone scaled by up to +-bone_scale, hip / shoulder / spine / head points moved
     # (standard deviation joint_offset_m), a tilt of up to tilt_max_deg; tracker noise
@@ -149,7 +152,7 @@ class TrainConfig:
     def net_config(self, num_labels: int) -> NetConfig:
         return NetConfig(num_labels, self.tcn_channels, 5, self.forecaster_hidden,
                          self.label_encoder_hidden, self.pose_encoder_hidden,
-                         self.use_labels)
+                         self.use_labels, self.soft_labels)
 
 
 def time_scaled(joints: np.ndarray, speed: float) -> np.ndarray:
@@ -223,15 +226,21 @@ class WindowSampler:
 
 
 def generator_labels(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:
-    """Labels fed to f_G: ground truth, or for a share of windows the network's own."""
+    """
+    Return f_G's label inputs [B, T, L]: ground truth one-hot, or the network's own.
+
+    A ``predicted_label_share`` of windows gets the labels of f_L and f_F as inference
+    feeds them (``SymLabelNet.label_inputs``), the others the ground truth.
+    """
+    truth = net.onehot(ids)
     if cfg.predicted_label_share <= 0.0 or not net.cfg.use_labels:
-        return ids
+        return truth
     with torch.no_grad():
-        observed = net.labeler(inputs).argmax(-1)
-        future = net.forecaster.forecast(inputs, net.onehot(observed), cfg.future)
-        predicted = torch.cat([observed, future.argmax(-1)], 1)
+        observed = net.labeler(inputs)
+        future = net.forecaster.forecast(inputs, net.onehot(observed.argmax(-1)), cfg.future)
+        predicted = net.label_inputs(torch.cat([observed, future], 1))
     chosen = torch.rand(len(ids), 1) < cfg.predicted_label_share
-    return torch.where(chosen, predicted, ids)
+    return torch.where(chosen[..., None], predicted, truth)
 
 
 def forecaster_loss(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:
@@ -294,11 +303,8 @@ def training_loss(net: SymLabelNet, inputs, targets, ids, cfg: TrainConfig):
         part = forecaster_loss(net, inputs, ids, cfg)
         return part, {'f_F': part.item()}
     t, w = cfg.history, cfg.warmup
-    ids_f_g = ids[:, :t + cfg.future]
-    onehot = net.onehot(ids_f_g)
-    fed = generator_labels(net, inputs, ids_f_g, cfg)
-    generated = net.generator(inputs, onehot if fed is ids_f_g else net.onehot(fed),
-                              cfg.future, w)
+    fed = generator_labels(net, inputs, ids[:, :t + cfg.future], cfg)
+    generated = net.generator(inputs, fed, cfg.future, w)
     parts = {'pose': pose_loss(generated, targets[:, t - w:t + cfg.future])}
     if cfg.stage != POSE_GENERATOR:
         parts['f_L'] = label_loss(net.labeler(inputs), ids[:, :t])
@@ -424,9 +430,12 @@ def initial_model(cfg: TrainConfig, train_seqs):
         raise SystemExit(f'{cfg.init} already went through stage {cfg.stage} (from weights '
                          f'{done[-1]["init_weights_sha256"][:12]}): start from those weights')
     trained = base.training_info.get('config', {})
+    if cfg.stage == POSE_GENERATOR:   # f_G learns here from the labels it will be fed
+        base.net.cfg = net = replace(net, soft_labels=cfg.soft_labels and net.use_labels)
     cfg = replace(cfg, tcn_channels=net.tcn_channels, forecaster_hidden=net.forecaster_hidden,
                   label_encoder_hidden=net.label_encoder_hidden,
                   pose_encoder_hidden=net.pose_encoder_hidden, use_labels=net.use_labels,
+                  soft_labels=net.soft_labels,
                   warmup=base.default_warmup,
                   label_scheme=trained.get('label_scheme', cfg.label_scheme),
                   clusters=trained.get('clusters', cfg.clusters))

@@ -73,6 +73,26 @@ def test_generator_without_labels_ignores_them():
     assert torch.equal(a, b)
 
 
+def test_soft_labels_feed_f_G_the_label_distributions():
+    torch.manual_seed(0)
+    hard = SymLabelNet(CFG)
+    torch.nn.init.normal_(hard.generator.head.weight, std=0.1)
+    soft = SymLabelNet(NetConfig(**{**CFG.to_dict(), 'soft_labels': True}))
+    soft.load_state_dict(hard.state_dict())
+    poses = _poses(2, 50)
+    by_hand = hard.labeler(poses).softmax(-1)
+    torch.testing.assert_close(soft.label_inputs(hard.labeler(poses)), by_hand)
+    hard_out, observed, future = hard.forecast(poses, 30, 24)
+    soft_out, soft_observed, soft_future = soft.forecast(poses, 30, 24)
+    # f_L and f_F are the same networks; only what f_G takes differs.
+    assert torch.equal(observed, soft_observed) and torch.equal(future, soft_future)
+    assert not torch.allclose(hard_out, soft_out, atol=1e-4)
+    labels = torch.cat([observed, future], 1).softmax(-1)
+    state = soft.generator.initial_state(poses, labels)
+    torch.testing.assert_close(
+        soft.generator.generate(poses, labels, state, 30, 24, keep_warmup=False), soft_out)
+
+
 def test_end_to_end_forecast_shapes():
     net = SymLabelNet(CFG)
     poses, observed, future = net.forecast(_poses(2, 50), 30, 24)

@@ -26,6 +26,8 @@ from symlabel_ros.skeleton import mirror
 
 PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
                'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
+BUNDLED_SIZES = {'tcn_channels': 64, 'forecaster_hidden': 128,
+                 'label_encoder_hidden': 32, 'pose_encoder_hidden': 128}
 
 
 def bundled_clip_windows() -> np.ndarray:
@@ -50,7 +52,8 @@ def windows():
 @pytest.fixture(scope='module')
 def predictors():
     out = {'paper_random': random_predictor(PAPER_SIZES),
-           'small_no_labels': random_predictor({'tcn_channels': 32}, use_labels=False)}
+           'small_no_labels': random_predictor({'tcn_channels': 32}, use_labels=False),
+           'small_soft_labels': random_predictor({**BUNDLED_SIZES, 'soft_labels': True})}
     if BUNDLED_MODEL.is_file():
         out['bundled'] = Predictor.load()
     return out
@@ -73,7 +76,8 @@ def test_the_fallback_windows_fill_the_batches_and_give_the_same_function(predic
 @pytest.mark.parametrize('name, horizon, warmup', [
     ('bundled', 50, 24), ('bundled', 200, 24), ('bundled', 25, 0), ('bundled', 10, 1),
     ('bundled', 1, 24), ('paper_random', 50, 24), ('small_no_labels', 50, 24),
-    ('small_no_labels', 10, 1), ('small_no_labels', 1, 0)])
+    ('small_no_labels', 10, 1), ('small_no_labels', 1, 0), ('small_soft_labels', 50, 24),
+    ('small_soft_labels', 10, 1)])
 def test_optimised_forecast_is_the_reference_function(windows, predictors, name, horizon,
                                                       warmup, engine):
     if name not in predictors:

@@ -162,16 +162,24 @@ def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     inputs, _, ids = training.WindowSampler(sequences, scheme, cfg,
                                             np.random.default_rng(0)).batch()
     net = SymLabelNet(cfg.net_config(scheme.num_labels)).eval()
-    assert training.generator_labels(net, inputs, ids, cfg) is ids  # the paper's training
+    truth = net.onehot(ids)
+    assert torch.equal(training.generator_labels(net, inputs, ids, cfg), truth)  # the paper's
     cfg.predicted_label_share = 1.0
     own = training.generator_labels(net, inputs, ids, cfg)
     _, observed, future = net.forecast(inputs, cfg.future, cfg.warmup)
-    np.testing.assert_array_equal(own[:, :cfg.history], observed.argmax(-1))
-    np.testing.assert_array_equal(own[:, cfg.history:], future.argmax(-1))
+    np.testing.assert_array_equal(own[:, :cfg.history].argmax(-1), observed.argmax(-1))
+    np.testing.assert_array_equal(own[:, cfg.history:].argmax(-1), future.argmax(-1))
+    assert set(own.unique().tolist()) == {0.0, 1.0}   # one-hot
     cfg.predicted_label_share = 0.5
     mixed = training.generator_labels(net, inputs, ids, cfg)
-    rows = [(mixed[i] == ids[i]).all() or (mixed[i] == own[i]).all() for i in range(len(ids))]
-    assert all(rows)
+    rows = [torch.equal(mixed[i], truth[i]) or torch.equal(mixed[i], own[i])
+            for i in range(len(ids))]
+    assert all(rows) and 0 < sum(torch.equal(m, t) for m, t in zip(mixed, truth)) < len(ids)
+    # Soft labels: f_L's and f_F's distributions, what inference feeds f_G.
+    cfg.predicted_label_share, net.cfg.soft_labels = 1.0, True
+    soft = training.generator_labels(net, inputs, ids, cfg)
+    torch.testing.assert_close(soft, torch.cat([observed, future], 1).softmax(-1))
+    assert torch.equal(soft.argmax(-1), own.argmax(-1)) and soft.max() < 1.0
 
 
 def test_label_forecaster_stage_trains_f_F_alone_on_a_model_file(cmu_root, tmp_path, capsys):
@@ -203,9 +211,10 @@ def test_label_forecaster_stage_trains_f_F_alone_on_a_model_file(cmu_root, tmp_p
     assert len(record['history']) == 2 and 'transition_recall' in record['validation']
 
 
-@pytest.mark.parametrize('use_labels', [True, False])
+@pytest.mark.parametrize('use_labels, soft_labels', [(True, False), (True, True),
+                                                     (False, True)])
 def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_path, capsys,
-                                                               use_labels):
+                                                               use_labels, soft_labels):
     torch.manual_seed(0)
     base = tmp_path / 'base.pt'
     training.train(training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1,
@@ -215,12 +224,15 @@ def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_pat
     stage = training.TrainConfig(**TINY, data=str(cmu_root), stage='pose_generator',
                                  init=str(base), adam_epochs=1, sgd_epochs=0,
                                  steps_per_epoch=2, adam_lr=1e-2, predicted_label_share=1.0,
-                                 output=str(tmp_path / 'f_G.pt'),
+                                 soft_labels=soft_labels, output=str(tmp_path / 'f_G.pt'),
                                  checkpoint=str(tmp_path / 'f_G_ck.pt'))
     training.train(stage)
     assert 'stage pose_generator from' in capsys.readouterr().out
     before = Predictor.load(base).net.state_dict()
     after = Predictor.load(tmp_path / 'f_G.pt')
+    # The stage sets how f_G takes its labels (a model without labels takes none).
+    assert after.net.cfg.soft_labels == (soft_labels and use_labels)
+    assert after.training_info['stages'][0]['config']['soft_labels'] == after.net.cfg.soft_labels
     for name, value in after.net.state_dict().items():
         assert torch.equal(value, before[name]) != name.startswith('generator.'), name
     (record,) = after.training_info['stages']

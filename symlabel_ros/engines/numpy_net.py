@@ -192,6 +192,12 @@ class CausalConv(NamedTuple):
         return taps @ self.weight + self.bias
 
 
+def softmax(logits: np.ndarray) -> np.ndarray:
+    """Softmax over the last axis (label logits -> distributions)."""
+    exp = np.exp(logits - logits.max(-1, keepdims=True))
+    return exp / exp.sum(-1, keepdims=True)
+
+
 def _with_velocity(poses: np.ndarray, scale: float,
                    before: Optional[np.ndarray] = None) -> np.ndarray:
     """network.with_velocity on numpy arrays (``scale``: network.VELOCITY_SCALE)."""
@@ -215,6 +221,7 @@ class NumpyNet:
         self.compiled = compiled and gru_loops.supports(COMPILED_LOOPS, sizes)
         self.num_labels = net.cfg.num_labels
         self.use_labels = generator.use_labels
+        self.soft_labels = net.cfg.soft_labels
         self.match = Linear.of(labeler.match)
         self.tcn = [CausalConv.of(conv) for conv in labeler.layers]
         self.tcn_head = Linear.of(labeler.head)
@@ -258,9 +265,9 @@ class NumpyNet:
             x = np.maximum(conv(x), 0.0) + residual
         return self.tcn_head(x)
 
-    def encode(self, moving: np.ndarray, past: np.ndarray):
+    def encode(self, moving: np.ndarray, past: np.ndarray, generator_past: np.ndarray):
         """
-        Run f_F's encoder, e_P and e_L over the observed frames.
+        Run f_F's encoder over ``past`` (one-hot), e_P, and e_L over ``generator_past``.
 
         In numpy e_L, the smallest, runs stacked with f_F's encoder (one step's calls for
         both); e_P alone (stacking it as well costs more in zero blocks than it saves
@@ -274,13 +281,13 @@ class NumpyNet:
         gates = encoder.project(np.concatenate([moving, past], -1))
         if not self.use_labels:
             return self._run(encoder, gates, encoder.zeros(len(past))), pose_state, None
+        label_gates = self.label_encoder_g.project(generator_past)
         if self.compiled:
             label_encoder = self.label_encoder_g
             return (self._run(encoder, gates, encoder.zeros(len(past))), pose_state,
-                    self._run(label_encoder, label_encoder.project(past),
-                              label_encoder.zeros(len(past))))
+                    self._run(label_encoder, label_gates, label_encoder.zeros(len(past))))
         stack = self.encoders
-        gates = stack.gates([gates, self.label_encoder_g.project(past)])
+        gates = stack.gates([gates, label_gates])
         state = self._run(stack.cell, gates, stack.cell.zeros(len(past)))
         state, label_state = stack.split(state)
         return state, pose_state, label_state
@@ -291,8 +298,9 @@ class NumpyNet:
         Run d_F free from f_F's encoder state, each step fed the previous argmax.
 
         e_L goes on over the forecast labels: in numpy one step behind d_F and stacked
-        with it, compiled after it (each GRU alone, as in ``encode``). Returns the future
-        label logits [B, steps, L] and e_L's final state.
+        with it, compiled after it (each GRU alone, as in ``encode``), and after it too
+        where it takes the label distributions. Returns the future label logits
+        [B, steps, L] and e_L's final state.
         """
         decoder, encoder, head = self.label_decoder, self.label_encoder_g, self.label_head
         logits = np.empty((len(state), steps, self.num_labels), np.float32)
@@ -300,11 +308,10 @@ class NumpyNet:
             return logits, label_state
         state = decoder.step(self.decoder_gates[last], state)
         logits[:, 0] = head(state)
-        if label_state is None or self.compiled:  # d_F alone, then e_L over its labels
-            self._decode(decoder, self.decoder_gates, state, logits)
+        if label_state is None or self.compiled or self.soft_labels:
+            self._decode(decoder, self.decoder_gates, state, logits)  # d_F alone, then e_L
             if label_state is not None:
-                label_state = self._run(encoder, self.label_encoder_gates[logits.argmax(-1)],
-                                        label_state)
+                label_state = self._run(encoder, self._label_gates(logits), label_state)
             return logits, label_state
         stack = self.label_stack
         both = self._decode(stack.cell, self.stacked_label_gates,
@@ -312,6 +319,16 @@ class NumpyNet:
         label_state = both[:, stack.parts[1]]
         last = logits[:, -1].argmax(-1)
         return logits, encoder.step(self.label_encoder_gates[last], label_state)
+
+    def generator_labels(self, logits: np.ndarray) -> np.ndarray:
+        """f_G's label inputs from logits [..., L]: distributions or one-hot argmax."""
+        return softmax(logits) if self.soft_labels else self.eye[logits.argmax(-1)]
+
+    def _label_gates(self, logits: np.ndarray) -> np.ndarray:
+        """e_L's input gates of label logits [B, T, L] (one-hot: a table lookup)."""
+        if self.soft_labels:
+            return self.label_encoder_g.project(softmax(logits))
+        return self.label_encoder_gates[logits.argmax(-1)]
 
     def _decode(self, gru: Gru, table: np.ndarray, state: np.ndarray,
                 logits: np.ndarray) -> np.ndarray:
@@ -346,15 +363,15 @@ class NumpyNet:
         logits [B, future, L]).
         """
         poses = np.ascontiguousarray(poses, np.float32)
-        eye = self.eye
         observed_logits = self.label_poses(poses)
         observed_labels = observed_logits.argmax(-1)
         moving = _with_velocity(poses, self.velocity_scale)
-        past = eye[observed_labels]
-        forecaster_state, pose_state, label_state = self.encode(moving, past)
+        past = self.eye[observed_labels]   # f_F's encoder takes one-hot labels
+        generator_past = softmax(observed_logits) if self.soft_labels else past
+        forecaster_state, pose_state, label_state = self.encode(moving, past, generator_past)
         future_logits, label_state = self.forecast_labels(
             forecaster_state, label_state, observed_labels[:, -1], future)
-        labels = np.concatenate([past, eye[future_logits.argmax(-1)]], 1)
+        labels = np.concatenate([generator_past, self.generator_labels(future_logits)], 1)
         state = pose_state if label_state is None else np.concatenate(
             [label_state, pose_state], -1)  # p = [v_L, v_P]
         return (self.generate(poses, labels, state, future, warmup), observed_logits,

@@ -95,6 +95,10 @@ class NetConfig:
     label_encoder_hidden: int = 64
     pose_encoder_hidden: int = 256
     use_labels: bool = True
+    # f_G (e_L and its cell) fed the label distributions, the softmax of f_L's and f_F's
+    # logits, instead of their one-hot argmax (the paper's); f_F's decoder still feeds
+    # back its own argmax. A distribution says how sure the labels are.
+    soft_labels: bool = False
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -252,20 +256,23 @@ class SymLabelNet(nn.Module):
     def onehot(self, labels: torch.Tensor) -> torch.Tensor:
         return F.one_hot(labels, self.cfg.num_labels).float()
 
+    def label_inputs(self, logits: torch.Tensor) -> torch.Tensor:
+        """f_G's label inputs from label logits [..., L]: distributions or one-hot argmax."""
+        return logits.softmax(-1) if self.cfg.soft_labels else self.onehot(logits.argmax(-1))
+
     @torch.inference_mode()
     def forecast(self, poses: torch.Tensor, future: int, warmup: int):
         """
-        Forecast end to end: argmax labels from f_L and f_F feed f_G.
+        Forecast end to end: f_L's and f_F's labels feed f_G (``label_inputs``).
 
         Returns (poses [B, future, 51], observed label logits [B, t, L],
         future label logits [B, future, L]). Validation and GPU inference run this;
-        CPU inference runs the same arithmetic in numpy (``inference.NumpyNet``).
+        CPU inference runs the same arithmetic in numpy (``engines.numpy_net.NumpyNet``).
         """
         observed_logits = self.labeler(poses)
-        observed_labels = observed_logits.argmax(-1)
-        past = self.onehot(observed_labels)
-        future_logits = self.forecaster.forecast(poses, past, future)
-        labels = torch.cat([past, self.onehot(future_logits.argmax(-1))], 1)
+        future_logits = self.forecaster.forecast(
+            poses, self.onehot(observed_logits.argmax(-1)), future)
+        labels = self.label_inputs(torch.cat([observed_logits, future_logits], 1))
         generator = self.generator
         state = generator.initial_state(poses, labels)
         return (generator.generate(poses, labels, state, future, warmup, keep_warmup=False),

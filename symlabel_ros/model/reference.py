@@ -44,7 +44,7 @@ def reference_forecast(net: SymLabelNet, poses: torch.Tensor, future: int, warmu
             steps.append(step)
             prev = torch.nn.functional.one_hot(step.argmax(-1), num_labels).to(step.dtype)
         future_logits = torch.cat(steps, 1)
-        labels = torch.cat([past, net.onehot(future_logits.argmax(-1))], 1)
+        labels = net.label_inputs(torch.cat([observed_logits, future_logits], 1))
         gen = net.generator
         t = poses.shape[1]
         state = gen.initial_state(poses, labels)
