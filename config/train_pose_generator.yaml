@@ -33,6 +33,11 @@ idle_share: 0.1
 idle_sway_m: 0.005
 # f_G fed the network's own labels in every window: what it gets at inference.
 predicted_label_share: 1.0
+# ... as distributions (the softmax of f_L and f_F), not one-hot: chosen on validation
+# over two seeds of this stage, better under every body change of the robust protocol
+# (each bone +-15 %: 211.2 against 217.3 mm at 1 s; README, Model: the pose generator).
+# The ablation's f_G takes no labels: the setting changes nothing there.
+soft_labels: true
 train_on_validation: true
 weight_average_decay: 0.999
 seed: 0
