@@ -367,7 +367,7 @@ class NumpyNet:
         observed_labels = observed_logits.argmax(-1)
         moving = _with_velocity(poses, self.velocity_scale)
         past = self.eye[observed_labels]   # f_F's encoder takes one-hot labels
-        generator_past = softmax(observed_logits) if self.soft_labels else past
+        generator_past = self.generator_labels(observed_logits)
         forecaster_state, pose_state, label_state = self.encode(moving, past, generator_past)
         future_logits, label_state = self.forecast_labels(
             forecaster_state, label_state, observed_labels[:, -1], future)
