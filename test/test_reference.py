@@ -19,15 +19,11 @@ import pytest
 from symlabel_ros import dataset
 from symlabel_ros.augment import turn_about_z
 from symlabel_ros.data import load_demo_clip
-from symlabel_ros.model.reference import (numpy_loops_predictor, random_predictor,
-                                          reference_predictor, torch_predictor)
+from symlabel_ros.model.reference import (numpy_loops_predictor, PAPER_SIZES,
+                                          random_predictor, reference_predictor,
+                                          SMALL_SIZES, torch_predictor)
 from symlabel_ros.predictor import BUNDLED_MODEL, Predictor
 from symlabel_ros.skeleton import mirror
-
-PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
-               'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
-BUNDLED_SIZES = {'tcn_channels': 64, 'forecaster_hidden': 128,
-                 'label_encoder_hidden': 32, 'pose_encoder_hidden': 128}
 
 
 def bundled_clip_windows() -> np.ndarray:
@@ -53,7 +49,7 @@ def windows():
 def predictors():
     out = {'paper_random': random_predictor(PAPER_SIZES),
            'small_no_labels': random_predictor({'tcn_channels': 32}, use_labels=False),
-           'small_soft_labels': random_predictor({**BUNDLED_SIZES, 'soft_labels': True})}
+           'small_soft_labels': random_predictor({**SMALL_SIZES, 'soft_labels': True})}
     if BUNDLED_MODEL.is_file():
         out['bundled'] = Predictor.load()
     return out

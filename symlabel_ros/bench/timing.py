@@ -23,17 +23,12 @@ import torch
 
 from symlabel_ros.bench.proc import rss_mb
 from symlabel_ros.model.model_file import BUNDLED_MODEL, save_model
-from symlabel_ros.model.reference import numpy_loops_predictor, random_predictor, \
-    reference_predictor, torch_predictor
+from symlabel_ros.model.reference import numpy_loops_predictor, PAPER_SIZES, \
+    random_predictor, reference_predictor, SMALL_SIZES, torch_predictor
 from symlabel_ros.predictor import Predictor
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import RATE_HZ
 
-PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
-               'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
-# A half-width network (random weights): what a smaller model would gain.
-SMALL_SIZES = {'tcn_channels': 32, 'forecaster_hidden': 64,
-               'label_encoder_hidden': 32, 'pose_encoder_hidden': 128}
 TARGETS_MS = {1: 5.0, 4: 10.0}  # predictor p99 targets at horizon 1 s (the issue)
 PATHS = ('before', 'torch', 'numpy', 'after')
 

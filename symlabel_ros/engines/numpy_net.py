@@ -320,7 +320,7 @@ class NumpyNet:
         last = logits[:, -1].argmax(-1)
         return logits, encoder.step(self.label_encoder_gates[last], label_state)
 
-    def generator_labels(self, logits: np.ndarray) -> np.ndarray:
+    def label_inputs(self, logits: np.ndarray) -> np.ndarray:
         """f_G's label inputs from logits [..., L]: distributions or one-hot argmax."""
         return softmax(logits) if self.soft_labels else self.eye[logits.argmax(-1)]
 
@@ -367,11 +367,11 @@ class NumpyNet:
         observed_labels = observed_logits.argmax(-1)
         moving = _with_velocity(poses, self.velocity_scale)
         past = self.eye[observed_labels]   # f_F's encoder takes one-hot labels
-        generator_past = self.generator_labels(observed_logits)
+        generator_past = self.label_inputs(observed_logits)
         forecaster_state, pose_state, label_state = self.encode(moving, past, generator_past)
         future_logits, label_state = self.forecast_labels(
             forecaster_state, label_state, observed_labels[:, -1], future)
-        labels = np.concatenate([generator_past, self.generator_labels(future_logits)], 1)
+        labels = np.concatenate([generator_past, self.label_inputs(future_logits)], 1)
         state = pose_state if label_state is None else np.concatenate(
             [label_state, pose_state], -1)  # p = [v_L, v_P]
         return (self.generate(poses, labels, state, future, warmup), observed_logits,

@@ -22,6 +22,12 @@ from symlabel_ros.predictor import Predictor
 
 HISTORY_FRAMES = 50  # of a model without a template: the bundled models' t and w
 WARMUP = 24
+# Sizes of random networks (NetConfig fields) beside the bundled model's: the paper's
+# (above the compiled loops' limit: the numpy loops run them) and a half-width network.
+PAPER_SIZES = {'tcn_channels': 256, 'forecaster_hidden': 512,
+               'label_encoder_hidden': 256, 'pose_encoder_hidden': 512}
+SMALL_SIZES = {'tcn_channels': 32, 'forecaster_hidden': 64,
+               'label_encoder_hidden': 32, 'pose_encoder_hidden': 128}
 
 
 def reference_forecast(net: SymLabelNet, poses: torch.Tensor, future: int, warmup: int):
