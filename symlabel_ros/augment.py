@@ -64,6 +64,39 @@ def jitter(windows: np.ndarray, sigma, rng: np.random.Generator) -> np.ndarray:
     return windows + rng.normal(size=windows.shape) * sigma[:, None, None, None]
 
 
+def drift(windows: np.ndarray, sigma_m: float, tau_s: float,
+          rng: np.random.Generator) -> np.ndarray:
+    """
+    Add slowly varying tracker error of ``sigma_m`` (m) per coordinate, smooth over ``tau_s``.
+
+    Each coordinate of each joint wanders as white noise through two first-order low-pass
+    filters of time constant ``tau_s``, as the temporal filters of markerless trackers
+    leave their error: smooth from frame to frame, so that it hardly bends a joint's path
+    (where ``body.tracker_noise`` looks), yet centimetres over a second.
+    """
+    keep = np.exp(-1.0 / (tau_s * RATE_HZ))
+    settle = int(np.ceil(10 * tau_s * RATE_HZ))        # start the filters in their steady state
+    white = rng.normal(size=(windows.shape[0], settle + windows.shape[1]) + windows.shape[2:])
+    for _ in range(2):
+        for i in range(1, white.shape[1]):
+            white[:, i] = keep * white[:, i - 1] + (1.0 - keep) * white[:, i]
+    steady_sd = np.sqrt((1.0 - keep) ** 4 * (1.0 + keep ** 2) / (1.0 - keep ** 2) ** 3)
+    return windows + sigma_m / steady_sd * white[:, settle:]
+
+
+def start_moving(windows: np.ndarray, observed: int, moving_s: float) -> np.ndarray:
+    """
+    People who stood still until ``moving_s`` before the last observed frame, then moved.
+
+    Each window's first pose is held, and its own motion from the first frame on starts
+    ``moving_s`` before now: a sudden start, the hardest case for a stillness test.
+    """
+    start = observed - int(round(moving_s * RATE_HZ))
+    out = np.repeat(windows[:, :1], windows.shape[1], axis=1)
+    out[:, start:] = windows[:, :windows.shape[1] - start]
+    return out
+
+
 def turn_about_z(points: np.ndarray, yaw: float, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
     """Turn points [..., 3] by ``yaw`` (rad) about the z axis through the origin, then shift."""
     c, s = np.cos(yaw), np.sin(yaw)

@@ -259,30 +259,68 @@ def _capped_path(path: np.ndarray, observed: np.ndarray) -> np.ndarray:
 # A person whose joints kept within STILL_M of where they are now over the history (the
 # range of most joints: the 80th percentile over joints) stands still, and the forecast
 # keeps them still; from MOVING_M on it is the network's alone, in between a blend.
-# Tracker noise of a few mm and a swaying stance stay below STILL_M; every CMU test
-# window moves more than MOVING_M.
-STILL_M, MOVING_M = 0.03, 0.06
+# A swaying stance seen through a tracker whose error varies slowly (markerless ones:
+# 2 cm sway and 1 cm of error smooth over 0.2 s reach 4-5 cm) stays mostly below
+# STILL_M. People who have just set off have not gone that far yet; they are told by
+# their departure: now lies outside the cloud of where they were before, by LEAVING_M
+# (held) to LEFT_M (the network's), while the now of a swaying or drifting person lies
+# within it. Both pairs were chosen on the validation files (README: people standing
+# still and people setting off).
+STILL_M, MOVING_M = 0.05, 0.08
+LEAVING_M, LEFT_M = 0.02, 0.06
 SMOOTH_FRAMES = 5
+MOST_JOINTS = 0.8
+
+
+def _recent_means(history: np.ndarray) -> np.ndarray:
+    """Return 0.1 s means [P, B, 17, 3] of histories [P, T, 17, 3], the last one: now."""
+    frames = history.shape[1] // SMOOTH_FRAMES * SMOOTH_FRAMES
+    return history[:, history.shape[1] - frames:].reshape(
+        (len(history), -1, SMOOTH_FRAMES) + history.shape[2:]).mean(axis=2)
+
+
+def _most_joints(distances: np.ndarray) -> np.ndarray:
+    """Return the MOST_JOINTS quantile over the joints of distances [P, 17]."""
+    ordered = np.sort(distances, axis=-1)
+    return ordered[:, int(round(MOST_JOINTS * (ordered.shape[-1] - 1)))]
 
 
 def motion_range(history: np.ndarray) -> np.ndarray:
     """
     Return how far [P] (m) most joints of [P, T, 17, 3] strayed from where they are.
 
-    Over 0.1 s means of the history (the last one: now), which halve a tracker's
+    Over 0.1 s means of the history (``_recent_means``), which halve a tracker's
     frame-to-frame noise and leave real motion as it is.
     """
-    frames = history.shape[1] // SMOOTH_FRAMES * SMOOTH_FRAMES
-    blocks = history[:, history.shape[1] - frames:].reshape(
-        (len(history), -1, SMOOTH_FRAMES) + history.shape[2:]).mean(axis=2)
-    away = blocks - blocks[:, -1:]
-    strayed = np.sort(np.einsum('...i,...i->...', away, away).max(axis=1), axis=-1)
-    return np.sqrt(strayed[:, int(round(0.8 * (strayed.shape[-1] - 1)))])
+    means = _recent_means(history)
+    away = means - means[:, -1:]
+    return np.sqrt(_most_joints(np.einsum('...i,...i->...', away, away).max(axis=1)))
+
+
+def departure(history: np.ndarray) -> np.ndarray:
+    """
+    Return how far [P] (m) most joints of [P, T, 17, 3] have left where they were.
+
+    The distance of now (the last 0.1 s mean) from the mean of the earlier 0.1 s means,
+    less the earlier means' own largest distance from that mean: about 0 for people
+    swaying or seen through a drifting tracker, the distance covered for people setting
+    off from a standstill.
+    """
+    means = _recent_means(history)
+    earlier, now = means[:, :-1], means[:, -1]
+    centre = earlier.mean(axis=1)
+    spread = np.linalg.norm(earlier - centre[:, None], axis=-1).max(axis=1)
+    return _most_joints(np.linalg.norm(now - centre, axis=-1) - spread)
+
+
+def _ramp(value: np.ndarray, low: float, high: float) -> np.ndarray:
+    return np.clip((value - low) / (high - low), 0.0, 1.0)
 
 
 def stillness_gate(history: np.ndarray) -> np.ndarray:
     """Share [P] in 0..1 of the forecast motion kept: 0 for people standing still."""
-    return np.clip((motion_range(history) - STILL_M) / (MOVING_M - STILL_M), 0.0, 1.0)
+    return np.maximum(_ramp(motion_range(history), STILL_M, MOVING_M),
+                      _ramp(departure(history), LEAVING_M, LEFT_M))
 
 
 # The network's first frames lag the observed motion (it was trained on noisy histories

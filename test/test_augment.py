@@ -52,6 +52,22 @@ def test_idle_people_barely_move(windows):
     np.testing.assert_allclose(still[:, 0] - still[:, 0, :1], windows[:, 49] - windows[:, 49, :1])
 
 
+def test_slow_tracker_drift_wanders_centimetres_unseen_by_the_noise_estimate(windows):
+    still = augment.hold_still(windows, 49, 0.0, np.random.default_rng(0))
+    drifted = augment.drift(still, 0.01, 0.2, np.random.default_rng(1))
+    error = drifted - still
+    assert 0.008 < error.std() < 0.012, 'about 1 cm per coordinate'
+    assert body.tracker_noise(drifted[:, :50]).max() < body.NOISE_LOW_M, 'the noise test misses it'
+    one_second = np.linalg.norm(error[:, 50:] - error[:, :50], axis=-1)
+    assert np.median(one_second) > 0.01, 'but not over a second'
+
+
+def test_people_who_start_moving_stood_still_before(windows):
+    out = augment.start_moving(windows, 50, 0.1)
+    assert np.array_equal(out[:, :45], np.repeat(windows[:, :1], 45, axis=1))
+    assert np.array_equal(out[:, 45:], windows[:, :55])
+
+
 def test_a_30_hz_tracker_delivers_nearly_the_same_history(windows):
     out = augment.resampled_input(windows, 50, 30.0, 0.005, np.random.default_rng(0))
     # Linear interpolation between 30 Hz samples, stamps 5 ms off: centimetres at most.

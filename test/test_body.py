@@ -148,6 +148,16 @@ def test_people_standing_still_are_told_from_people_moving(histories):
     rng = np.random.default_rng(0)
     still = augment.hold_still(histories, 49, 0.005, rng)
     assert np.all(body.stillness_gate(augment.jitter(still, 0.003, rng)) == 0.0)
+    swaying = augment.hold_still(histories, 49, 0.02, rng)
+    through_markerless = augment.drift(swaying, 0.01, 0.2, rng)
+    assert np.all(body.stillness_gate(through_markerless) < 0.5), 'slow tracker error'
+    assert np.all(body.departure(through_markerless) < body.LEAVING_M)
+    # Setting off from a standstill: 0.2 s of motion is motion; a walker 0.1 s after the
+    # start is told by the departure, while the range alone would still hold them.
+    assert np.all(body.stillness_gate(augment.start_moving(histories, 50, 0.2)) == 1.0)
+    walker = augment.start_moving(histories[:1], 50, 0.1)
+    assert body.motion_range(walker)[0] < body.STILL_M + 0.1 * (body.MOVING_M - body.STILL_M)
+    assert body.stillness_gate(walker)[0] > 0.5
     frame = body.PersonFrame.from_history(still)
     local = frame.to_model(still)
     wandering = local[:, -1:] + np.linspace(0, 1, 50)[None, :, None, None]  # 1 m in 1 s

@@ -243,8 +243,9 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert rc == 0
     report = json.loads(out.read_text())
     rows = report['changes']
-    assert list(rows)[0] == 'none' and len(rows) == 14
-    assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle'}
+    assert list(rows)[0] == 'none' and len(rows) == 16
+    assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle',
+                                                      'onset'}
     plain = rows['none']['methods']['zero_velocity']
     np.testing.assert_allclose(plain['world'], TARGETS['zero_velocity']['world'], atol=0.05)
     ratios = report['ratios_1s']['zero_velocity']
@@ -258,6 +259,10 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert report['ratios_1s']['constant_velocity']['world'][jitter] > ratios['world'][jitter]
     idle = rows['idle (held pose, 5 mm sway)']['methods']['zero_velocity']
     assert idle['world'][0] < 2.0 and idle['local'][-1] < 1e-6
+    # A markerless tracker's slow error: smooth over 80 ms, centimetres over a second.
+    drift = rows['idle (held pose, 2 cm sway, 10 mm slow tracker drift)']['methods']
+    still = drift['zero_velocity']
+    assert still['local'][-1] > 15.0 and still['world'][0] < 0.3 * still['local'][-1]
     assert '| floor -1.0 m | frame |' in (tmp_path / 'robust.md').read_text()
 
 

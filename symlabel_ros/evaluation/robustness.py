@@ -8,9 +8,11 @@ floor. This protocol takes the windows of the strided test protocol and applies 
 change at a time (``TRANSFORMS``): the floor moved, the frame moved and turned, a
 tilted sensor, smaller and larger bodies, other bone lengths, the Human3.6M S1 body,
 other trackers' joint placement, tracker jitter, a 30 Hz tracker with jittered stamps,
-and people standing idle. Every method forecasts every changed window; each row is
-scored as the strided protocol is, beside the unchanged split. Errors of scaled bodies
-are scaled back, so that a body 0.7 times the size counts at the reference size.
+people standing idle (through white and through slowly varying tracker error) and
+people who have just started to move. Every method forecasts every changed window;
+each row is scored as the strided protocol is, beside the unchanged split. Errors of
+scaled bodies are scaled back, so that a body 0.7 times the size counts at the
+reference size.
 """
 
 from dataclasses import dataclass, replace
@@ -40,7 +42,7 @@ class Change:
     apply: Callable
     input_only: bool = False
     scale: float = 1.0
-    kind: str = 'body'       # frame, body, noise or idle
+    kind: str = 'body'       # frame, body, noise, idle or onset
     limit: Optional[float] = None
 
 
@@ -121,6 +123,20 @@ def _noisy_idle(sway_m: float, jitter_m: float):
     return apply
 
 
+def _drifting_idle(sway_m: float, sigma_m: float, tau_s: float):
+    """Idle people through a tracker whose error varies slowly (history and truth alike)."""
+    def apply(windows, observed, rng):
+        return augment.drift(augment.hold_still(windows, observed - 1, sway_m, rng),
+                             sigma_m, tau_s, rng)
+    return apply
+
+
+def _onset(moving_s: float):
+    def apply(windows, observed, rng):
+        return augment.start_moving(windows, observed, moving_s)
+    return apply
+
+
 def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
     """List the changes of the protocol in report order (H3.6M's body if given)."""
     out = [
@@ -140,6 +156,9 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
         Change('idle (held pose, 5 mm sway)', _idle(0.005), kind='idle'),
         Change('idle (held pose, 2 cm sway, 5 mm jitter)', _noisy_idle(0.02, 0.005),
                kind='idle'),
+        Change('idle (held pose, 2 cm sway, 10 mm slow tracker drift)',
+               _drifting_idle(0.02, 0.01, 0.2), kind='idle'),
+        Change('starts moving 0.1 s before now', _onset(0.1), kind='onset'),
     ]
     if h36m_skeleton:
         out.insert(7, Change('H3.6M S1 body', _h36m_body(h36m_skeleton)))
