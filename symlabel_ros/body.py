@@ -66,12 +66,14 @@ def _symmetric(lengths) -> np.ndarray:
 REFERENCE_BONES = _symmetric([0.1409, 0.4283, 0.4073, 0.1426, 0.4286, 0.4113, 0.1162,
                               0.1166, 0.1758, 0.0918, 0.2066, 0.2746, 0.1894, 0.2029,
                               0.2837, 0.1899])
-# Bones whose sum measures a body's size: both legs and the spine to the neck. Hip and
-# shoulder widths are left out: trackers place those joints very differently.
+# Bones whose sum measures a body's size: both legs (thighs and shins). Stride, walking
+# speed and pelvis height go with the legs, and trackers and rigs place the hip, spine,
+# neck and shoulder points very differently (Human3.6M's spine is twice CMU's, its legs
+# 1.07 times): with the spine in the sum that body's paths were scaled as if it were
+# 1.15 times CMU's. Legs alone were chosen on the validation files (README: real people).
 _SIZE_BONES = np.array([i for i, (p, c) in enumerate(BONES)
                         if c in (JOINT_INDEX[n] for n in ('r_knee', 'r_ankle', 'l_knee',
-                                                          'l_ankle', 'spine', 'thorax',
-                                                          'neck'))])
+                                                          'l_ankle'))])
 # Share of the history's frames whose lowest ankle may lie below the floor estimate:
 # tracker jitter and a foot lifted for the whole history barely move it.
 FLOOR_PERCENTILE = 10.0
@@ -102,7 +104,7 @@ def person_bones(history: np.ndarray) -> np.ndarray:
 
 
 def body_size(bones: np.ndarray) -> np.ndarray:
-    """Size [...] of bodies with bone lengths [..., 16]: legs plus spine."""
+    """Size [...] of bodies with bone lengths [..., 16]: the length of both legs."""
     return np.asarray(bones)[..., _SIZE_BONES].sum(-1)
 
 

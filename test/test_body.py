@@ -51,6 +51,19 @@ def test_every_body_reaches_the_network_on_the_reference_bones(histories):
                                atol=1e-9)
 
 
+def test_a_rig_with_another_spine_walks_at_its_own_speed(histories):
+    """Spine points placed elsewhere (Human3.6M's spine is twice CMU's) change no path."""
+    factors = np.ones((3, 16))
+    spine = [i for i, (_, c) in enumerate(skeleton.BONES)
+             if skeleton.JOINT_NAMES[c] in ('spine', 'thorax')]
+    factors[:, spine] = 2.0
+    same = augment.scale_bones(histories, np.ones((3, 16)))   # on the median bones too
+    other = augment.scale_bones(histories, factors)
+    a = body.PersonFrame.from_history(same).to_model(same)
+    b = body.PersonFrame.from_history(other).to_model(other)
+    np.testing.assert_allclose(b[:, :, 0], a[:, :, 0], atol=1e-9)
+
+
 def test_forecasts_come_back_on_the_persons_own_bones(histories):
     other = augment.scale_bones(histories, np.full((3, 16), 1.1))
     frame = body.PersonFrame.from_history(other)
