@@ -145,18 +145,22 @@ def hold_still(windows: np.ndarray, frame: int, sway_m: float,
 
 
 def resampled_input(windows: np.ndarray, observed: int, rate_hz: float,
-                    stamp_jitter_s: float, rng: np.random.Generator) -> np.ndarray:
+                    stamp_jitter_s: float, rng: np.random.Generator,
+                    drop_share: float = 0.0) -> np.ndarray:
     """
     Observed frames as a tracker at ``rate_hz`` with jittered stamps would deliver them.
 
-    The motion is sampled at the tracker's stamps, then resampled back to 50 Hz by
-    timestamp interpolation as the node does; the last observed frame stays at its time.
+    The motion is sampled at the tracker's stamps, each frame but the last lost with
+    probability ``drop_share``, then resampled back to 50 Hz by timestamp interpolation
+    as the node does; the last observed frame stays at its time.
     """
     out = windows.copy()
     times = np.arange(observed) / RATE_HZ
     for i, window in enumerate(windows):
         stamps = np.arange(times[-1], -1.0 / rate_hz, -1.0 / rate_hz)[::-1]
         stamps[:-1] += rng.uniform(-stamp_jitter_s, stamp_jitter_s, len(stamps) - 1)
+        if drop_share > 0:
+            stamps = stamps[np.append(rng.random(len(stamps) - 1) >= drop_share, True)]
         stamps = np.unique(np.clip(stamps, 0.0, times[-1]))
         flat = window[:observed].reshape(observed, -1)
         sampled = np.stack([np.interp(stamps, times, flat[:, d])

@@ -68,6 +68,16 @@ def test_people_who_start_moving_stood_still_before(windows):
     assert np.array_equal(out[:, 45:], windows[:, :55])
 
 
+def test_dropped_frames_are_filled_in_from_their_neighbours(windows):
+    out = augment.resampled_input(windows, 50, 50.0, 0.0, np.random.default_rng(0), 0.3)
+    # A few frames lost at 50 Hz, linearly interpolated: millimetres, the rest untouched.
+    changed = np.abs(out[:, :50] - windows[:, :50]).max(axis=(2, 3)) > 1e-9
+    assert 0.1 < changed.mean() < 0.5
+    assert np.abs(out[:, :50] - windows[:, :50]).max() < 0.05
+    np.testing.assert_allclose(out[:, 49], windows[:, 49], atol=1e-9)
+    assert np.array_equal(out[:, 50:], windows[:, 50:])
+
+
 def test_a_30_hz_tracker_delivers_nearly_the_same_history(windows):
     out = augment.resampled_input(windows, 50, 30.0, 0.005, np.random.default_rng(0))
     # Linear interpolation between 30 Hz samples, stamps 5 ms off: centimetres at most.

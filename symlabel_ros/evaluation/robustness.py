@@ -8,11 +8,11 @@ floor. This protocol takes the windows of the strided test protocol and applies 
 change at a time (``TRANSFORMS``): the floor moved, the frame moved and turned, a
 tilted sensor, smaller and larger bodies, other bone lengths, the Human3.6M S1 body,
 other trackers' joint placement, tracker jitter, a 30 Hz tracker with jittered stamps,
-people standing idle (through white and through slowly varying tracker error) and
-people who have just started to move. Every method forecasts every changed window;
-each row is scored as the strided protocol is, beside the unchanged split. Errors of
-scaled bodies are scaled back, so that a body 0.7 times the size counts at the
-reference size.
+dropped frames, people standing idle (through white and through slowly varying tracker
+error) and people who have just started to move. Every method forecasts every changed
+window; each row is scored as the strided protocol is, beside the unchanged split.
+Errors of scaled bodies are scaled back, so that a body 0.7 times the size counts at
+the reference size.
 """
 
 from dataclasses import dataclass, replace
@@ -21,6 +21,7 @@ from typing import Callable, Dict, Optional, Sequence
 import numpy as np
 
 from symlabel_ros import augment, body, mocap
+from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import bone_lengths, BONES
 
 SEED = 0
@@ -102,9 +103,10 @@ def _jitter(sigma_m: float):
     return apply
 
 
-def _tracker(rate_hz: float, stamp_jitter_s: float):
+def _tracker(rate_hz: float, stamp_jitter_s: float, drop_share: float = 0.0):
     def apply(windows, observed, rng):
-        return augment.resampled_input(windows, observed, rate_hz, stamp_jitter_s, rng)
+        return augment.resampled_input(windows, observed, rate_hz, stamp_jitter_s, rng,
+                                       drop_share)
     return apply
 
 
@@ -152,6 +154,8 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
         Change('jitter 15 mm (history)', _jitter(0.015), input_only=True, kind='noise',
                limit=BODY_LIMIT),
         Change('30 Hz input, 5 ms stamp jitter', _tracker(30.0, 0.005), input_only=True,
+               kind='noise'),
+        Change('10 % of the frames dropped', _tracker(RATE_HZ, 0.0, 0.1), input_only=True,
                kind='noise'),
         Change('idle (held pose, 5 mm sway)', _idle(0.005), kind='idle'),
         Change('idle (held pose, 2 cm sway, 5 mm jitter)', _noisy_idle(0.02, 0.005),
