@@ -266,6 +266,19 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert '| floor -1.0 m | frame |' in (tmp_path / 'robust.md').read_text()
 
 
+def test_another_draw_changes_the_random_changes_only(cmu_root):
+    from symlabel_ros.evaluation import robustness
+    long_enough = [s.joints[:100] for s in dataset.load_cmu(cmu_root, 'test')
+                   if len(s.joints) >= 100]
+    windows = np.stack(long_enough[:3])
+    rows = {c.name: c for c in robustness.transforms()}
+    observed, future = windows[:, :50], windows[:, 50:]
+    for name, same in (('floor +1.0 m', True), ('jitter 15 mm (history)', False)):
+        a, _ = robustness.changed_windows(rows[name], observed, future, seed=0)
+        b, _ = robustness.changed_windows(rows[name], observed, future, seed=1)
+        assert np.array_equal(a, b) == same, name
+
+
 def test_labels_against_ablation_over_seeds(tmp_path, capsys):
     """A gain counts only where every seed agrees on its sign (issue 13's seed verdict)."""
     from symlabel_ros.evaluation import seeds

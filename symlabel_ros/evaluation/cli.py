@@ -11,7 +11,7 @@ import sys
 
 from symlabel_ros import dataset
 from symlabel_ros.collision import GuardLimits
-from symlabel_ros.evaluation import collision_eval
+from symlabel_ros.evaluation import collision_eval, robustness
 from symlabel_ros.evaluation.methods import ALL_METHODS, build_methods, MethodUnavailable
 from symlabel_ros.evaluation.plots import plot_errors, plot_examples
 from symlabel_ros.evaluation.protocols import PROTOCOLS
@@ -48,6 +48,9 @@ def _parser() -> argparse.ArgumentParser:
                         help='steps averaged for the constant-velocity baseline (5)')
     parser.add_argument('--warmup', type=int, default=None,
                         help='warm-up frames w of the model (default: its own)')
+    parser.add_argument('--draw', type=int, default=robustness.SEED,
+                        help="seed of the robust protocol's random changes (jitter, bone "
+                             'signs, sway): another draw shows how much a row owes to it')
     parser.add_argument('--device', default='cpu')
     parser.add_argument('--batch', type=int, default=64, help='windows per forecast call')
     parser.add_argument('--json', default=None, help='write the report as JSON here')
@@ -123,7 +126,8 @@ def _main_robust(args, methods, skipped, log) -> int:
         h36m = str(beside) if beside.is_file() else None
     try:
         sequences = dataset.load_cmu(args.data, args.split)
-        report = evaluate_robust(sequences, methods, args.batch, h36m, skipped, log)
+        report = evaluate_robust(sequences, methods, args.batch, h36m, skipped, log,
+                                 args.draw)
     except (OSError, ValueError) as error:
         log(f'error: {error}')
         return 2

@@ -16,7 +16,8 @@ def robust_markdown(report: Dict) -> str:
     names = list(rows['none']['methods'])
     out = [f'# symlabel_eval: protocol robust, {report["windows"]} windows per change', '',
            f'{report["description"]}; {report["scale"]}. Errors of scaled bodies are '
-           'scaled back. MPJPE in mm, mean over actions.', '',
+           f'scaled back. MPJPE in mm, mean over actions. Random changes of draw '
+           f'{report.get("draw", 0)} (`--draw`).', '',
            '## At 1 s: error and its ratio to the unchanged split', '']
     heads = ['change', 'kind'] + [f'{n} {f}' for n in names for f in metrics.FRAMES]
     table = []

@@ -188,17 +188,18 @@ def scaled_back(joints: np.ndarray, observed: np.ndarray, change: Change) -> np.
 
 
 def run(test_set, methods: Dict[str, object], forecast, score,
-        h36m_skeleton: Optional[str] = None, log=None) -> Dict:
+        h36m_skeleton: Optional[str] = None, log=None, seed: int = SEED) -> Dict:
     """
     Score every method on every change; ``forecast`` and ``score`` are the evaluation's.
 
-    Returns {change name: {'kind', 'methods': {method: score entry}}}, the unchanged
-    split first (as 'none').
+    ``seed`` draws the random changes (jitter, bone signs, sway...). Returns {change
+    name: {'kind', 'methods': {method: score entry}}}, the unchanged split first (as
+    'none').
     """
     rows = {}
     for change in [Change('none', lambda w, o, r: w, kind='none')] + list(
             transforms(h36m_skeleton)):
-        observed, truth = changed_windows(change, test_set.observed, test_set.future)
+        observed, truth = changed_windows(change, test_set.observed, test_set.future, seed)
         changed = replace(test_set, observed=scaled_back(observed, observed, change),
                           future=scaled_back(truth, observed, change))
         entries = {}

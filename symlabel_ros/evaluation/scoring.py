@@ -167,19 +167,21 @@ def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
 
 
 def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, object],
-                    batch: int = 64, h36m_skeleton=None, skipped=None, log=None) -> Dict:
+                    batch: int = 64, h36m_skeleton=None, skipped=None, log=None,
+                    draw: int = robustness.SEED) -> Dict:
     """Run the robust protocol: the strided windows under each change of robustness.py."""
     protocol = PROTOCOLS['robust']
     test_set = TestSet.build(sequences, dataclasses.replace(protocol, name='strided'))
 
     def forecast(method, observed, horizon):
         return forecast_batched(method, observed, horizon, batch)['poses']
-    rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log)
+    rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log, draw)
     report = {
         'protocol': 'robust',
         'description': PROTOCOLS['strided'].description + ', one change at a time',
         'scale': SCALE_NOTE, 'units': 'mm', 'rate_hz': RATE_HZ,
         'horizons_ms': list(protocol.horizons_ms), 'windows': len(test_set.windows),
+        'draw': draw,
         'windows_per_action': {a: int(np.sum(test_set.actions == a))
                                for a in test_set.action_names},
         'changes': rows,
