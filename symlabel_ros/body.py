@@ -294,9 +294,7 @@ def motion_range(history: np.ndarray) -> np.ndarray:
     Over 0.1 s means of the history (``_recent_means``), which halve a tracker's
     frame-to-frame noise and leave real motion as it is.
     """
-    means = _recent_means(history)
-    away = means - means[:, -1:]
-    return np.sqrt(_most_joints(np.einsum('...i,...i->...', away, away).max(axis=1)))
+    return _strayed(_recent_means(history))
 
 
 def departure(history: np.ndarray) -> np.ndarray:
@@ -308,7 +306,15 @@ def departure(history: np.ndarray) -> np.ndarray:
     swaying or seen through a drifting tracker, the distance covered for people setting
     off from a standstill.
     """
-    means = _recent_means(history)
+    return _departed(_recent_means(history))
+
+
+def _strayed(means: np.ndarray) -> np.ndarray:
+    away = means - means[:, -1:]
+    return np.sqrt(_most_joints(np.einsum('...i,...i->...', away, away).max(axis=1)))
+
+
+def _departed(means: np.ndarray) -> np.ndarray:
     earlier, now = means[:, :-1], means[:, -1]
     centre = earlier.mean(axis=1)
     spread = np.linalg.norm(earlier - centre[:, None], axis=-1).max(axis=1)
@@ -321,8 +327,9 @@ def _ramp(value: np.ndarray, low: float, high: float) -> np.ndarray:
 
 def stillness_gate(history: np.ndarray) -> np.ndarray:
     """Share [P] in 0..1 of the forecast motion kept: 0 for people standing still."""
-    return np.maximum(_ramp(motion_range(history), STILL_M, MOVING_M),
-                      _ramp(departure(history), LEAVING_M, LEFT_M))
+    means = _recent_means(history)     # once for both tests: this runs every forecast
+    return np.maximum(_ramp(_strayed(means), STILL_M, MOVING_M),
+                      _ramp(_departed(means), LEAVING_M, LEFT_M))
 
 
 # The network's first frames lag the observed motion (it was trained on noisy histories

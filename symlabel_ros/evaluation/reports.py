@@ -17,7 +17,7 @@ def robust_markdown(report: Dict) -> str:
     out = [f'# symlabel_eval: protocol robust, {report["windows"]} windows per change', '',
            f'{report["description"]}; {report["scale"]}. Errors of scaled bodies are '
            f'scaled back. MPJPE in mm, mean over actions. Random changes of draw '
-           f'{report.get("draw", 0)} (`--draw`).', '',
+           f'{report["draw"]} (`--draw`).', '',
            '## At 1 s: error and its ratio to the unchanged split', '']
     heads = ['change', 'kind'] + [f'{n} {f}' for n in names for f in metrics.FRAMES]
     table = []
