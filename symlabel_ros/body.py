@@ -23,6 +23,8 @@ horizons settle into a plausible pose instead of drifting, and feet stay above t
 """
 
 from dataclasses import dataclass
+from functools import lru_cache
+from typing import Optional
 
 import numpy as np
 
@@ -374,6 +376,42 @@ def tracker_noise(history: np.ndarray) -> np.ndarray:
         / _NOISE_TO_SECOND_DIFFERENCE
 
 
+# Tracker noise reaches the network too, which then misjudges the motion: under 15 mm of
+# jitter its 1 s error grew by a tenth. So the network sees the history smoothed as far as
+# the velocity is not trusted (not at all for clean histories): each frame replaced by a
+# quadratic fit over DENOISE_FRAMES around it (the ends: the first or last such frames).
+# Chosen on the validation files over 7, 9 and 11 frames (README, Model: the first frames).
+DENOISE_FRAMES = 5
+
+
+@lru_cache(maxsize=4)
+def _local_fits(frames: int) -> np.ndarray:
+    """[frames, frames]: row t reads frame t off a quadratic fit of DENOISE_FRAMES near it."""
+    fits = np.zeros((frames, frames))
+    span = min(DENOISE_FRAMES, frames)
+    for t in range(frames):
+        first = int(np.clip(t - span // 2, 0, frames - span))
+        times = np.arange(first, first + span) - t
+        fits[t, first:first + span] = np.linalg.pinv(np.vander(times, 3))[-1]
+    return fits
+
+
+def denoised(history: np.ndarray, trust: np.ndarray) -> np.ndarray:
+    """
+    Return histories [P, T, 17, 3] as the network sees them: smoothed by 1 - ``trust`` [P].
+
+    People whose velocity is trusted (``velocity_trust`` 1: clean histories) are returned
+    as they are.
+    """
+    history = np.asarray(history, dtype=float)
+    if np.all(trust >= 1.0) or history.shape[1] < 3:
+        return history
+    frames = history.shape[1]
+    smoothed = (_local_fits(frames) @ history.reshape(len(history), frames, -1)).reshape(
+        history.shape)
+    return history + (1.0 - trust)[:, None, None, None] * (smoothed - history)
+
+
 def velocity_trust(history: np.ndarray) -> np.ndarray:
     """Share [P] in 0..1 of the extrapolated velocity taken into the first frames."""
     return np.clip((NOISE_HIGH_M - tracker_noise(history)) / (NOISE_HIGH_M - NOISE_LOW_M),
@@ -405,16 +443,18 @@ def extrapolated(history: np.ndarray, start: np.ndarray, frames: int) -> np.ndar
 
 
 def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np.ndarray,
-                      model_future: np.ndarray) -> np.ndarray:
+                      model_future: np.ndarray, trust: Optional[np.ndarray] = None) -> np.ndarray:
     """
     Turn the network's future [P, H, 17, 3] into the world, on the observed person.
 
-    ``history`` [P, T, 17, 3] is what was observed, ``model_history`` the same in the
-    network's frame (``frame.to_model(history)``). Long horizons settle first
-    (``settle``). The person's median bones differ from the last observed pose's own by
-    the tracker's noise; that difference is added to the first frames and fades out
-    (CONTINUITY_S), so the forecast starts exactly where the person is (``current_pose``:
-    the last observed pose, smoothed where the tracker is noisy). The first frames follow
+    ``history`` [P, T, 17, 3] is what was observed, ``model_history`` what the network
+    was given: the same in its frame (``frame.to_model``), ``denoised`` where the tracker
+    is noisy; ``trust`` is ``velocity_trust(history)`` where the caller has it already.
+    Long horizons settle first (``settle``). The person's median bones differ from the
+    last observed pose's own by the tracker's noise; that difference is added to the first
+    frames and fades out (CONTINUITY_S), so the forecast starts exactly where the person
+    is (``current_pose``: the last observed pose, smoothed where the tracker is noisy).
+    The first frames follow
     the observed velocity as far as that noise allows (``velocity_trust``). People
     standing still stay still (``stillness_gate``). Feet never go below the lowest ankle
     of the history: the whole pose is lifted where they would.
@@ -423,7 +463,7 @@ def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np
     # The last observed pose goes back with the future, in one pass.
     both = frame.to_world(np.concatenate([model_history[:, -1:],
                                           settle(model_future, model_history)], axis=1))
-    trust = velocity_trust(history)
+    trust = velocity_trust(history) if trust is None else trust
     now = current_pose(history, trust)
     offset, future = now - both[:, :1], both[:, 1:]
     since_first = np.arange(future.shape[1]) * DT

@@ -19,7 +19,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 import torch
 
-from symlabel_ros.body import forecast_to_world, PersonFrame
+from symlabel_ros.body import denoised, forecast_to_world, PersonFrame, velocity_trust
 from symlabel_ros.engines.numpy_net import NumpyNet, softmax
 from symlabel_ros.engines.process import InferenceProcess
 from symlabel_ros.model.model_file import BUNDLED_MODEL, from_storable, load_network, \
@@ -144,13 +144,16 @@ class Predictor:
         if horizon_frames < 1:
             raise ValueError(f'horizon_frames must be at least 1, got {horizon_frames}')
         persons = len(history)
-        frame, local = PersonFrame.observe(history)
+        # The network sees the history smoothed where the tracker is noisy; its forecast
+        # goes back onto the history as observed.
+        trust = velocity_trust(history)
+        frame, local = PersonFrame.observe(denoised(history, trust))
         future, observed_logits, future_logits = self._run(
             local.reshape(persons, self.history_frames, -1).astype(np.float32),
             horizon_frames, warmup)
         future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
         observed_probs, future_probs = softmax(observed_logits), softmax(future_logits)
-        return Forecast(poses=forecast_to_world(frame, history, local, future),
+        return Forecast(poses=forecast_to_world(frame, history, local, future, trust),
                         labels=future_probs.argmax(-1),
                         label_probs=future_probs,
                         observed_labels=observed_probs.argmax(-1),

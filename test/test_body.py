@@ -226,3 +226,28 @@ def test_observing_a_history_is_the_frame_and_the_history_in_it(histories):
     again = body.PersonFrame.from_history(noisy)
     np.testing.assert_allclose(again.bones, frame.bones)
     np.testing.assert_allclose(again.rigid.origin, frame.rigid.origin)
+
+
+def test_clean_histories_reach_the_network_as_they_are(histories):
+    trust = body.velocity_trust(histories)
+    np.testing.assert_array_equal(body.denoised(histories, trust), histories)
+
+
+def test_smoothing_keeps_paths_that_bend_smoothly():
+    times = np.arange(50)[None, :, None, None] * 0.02
+    path = np.ones((2, 1, 17, 3)) + 0.9 * times - 0.4 * times ** 2   # a quadratic path
+    np.testing.assert_allclose(body.denoised(path, np.zeros(2)), path, atol=1e-9)
+
+
+def test_under_tracker_noise_the_network_sees_the_path_not_the_noise(histories):
+    noisy = augment.jitter(histories, 0.015, np.random.default_rng(6))
+    trust = body.velocity_trust(noisy)
+    seen = body.denoised(noisy, trust)
+    off_seen = np.linalg.norm(seen - histories, axis=-1).mean()
+    off_noisy = np.linalg.norm(noisy - histories, axis=-1).mean()
+    assert off_seen < 0.8 * off_noisy
+    assert np.all(body.tracker_noise(seen) < 0.5 * body.tracker_noise(noisy))
+    # As far as the velocity is not trusted: half trusted, half smoothed.
+    half = body.denoised(noisy, np.full(3, 0.5))
+    np.testing.assert_allclose(half, 0.5 * (noisy + body.denoised(noisy, np.zeros(3))),
+                               atol=1e-12)
