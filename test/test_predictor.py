@@ -78,6 +78,20 @@ def test_a_person_standing_still_stays_put(predictor, walking):
         f'{1000 * moved[-1]:.1f} mm at 1 s')
 
 
+def test_tracker_jitter_costs_at_most_a_tenth_at_one_second(predictor, cmu_root):
+    """Issue 12's limit on the robust protocol's jitter row (draw 0), world frame."""
+    from symlabel_ros.evaluation import robustness
+    from symlabel_ros.evaluation.methods import forecast_batched
+    from symlabel_ros.evaluation.protocols import PROTOCOLS
+    from symlabel_ros.evaluation.scoring import score, TestSet
+    test_set = TestSet.build(dataset.load_cmu(cmu_root, 'test'), PROTOCOLS['strided'])
+    (jitter,) = [c for c in robustness.transforms() if c.name == 'jitter 15 mm (history)']
+    noisy, _ = robustness.changed_windows(jitter, test_set.observed, test_set.future)
+    errors = [score(forecast_batched(predictor, observed, 50)['poses'], test_set)[0]
+              ['world'][-1] for observed in (test_set.observed, noisy)]
+    assert errors[1] <= 1.10 * errors[0], f'1 s world {errors[1]:.2f} mm vs {errors[0]:.2f}'
+
+
 def test_longer_history_uses_latest_frames_and_batches_agree(predictor, walking):
     one = predictor.forecast(walking[None, 30:80], 25)
     longer = predictor.forecast(walking[None, :80], 25)
