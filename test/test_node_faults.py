@@ -82,12 +82,16 @@ def status(msg):
 
 
 def test_a_hung_inference_process_is_an_error_on_diagnostics(hung_run):
-    errors = [(arrival, status(m)) for arrival, m in hung_run.received['diagnostics']
+    errors = [(arrival, status(m)[1]) for arrival, m in hung_run.received['diagnostics']
               if arrival > hung_run.hung_at and status(m)[0] == b'\x02']
     assert errors, 'no ERROR after the inference process hung'
-    arrival, (_, message, _) = errors[0]
+    # A report due just after the hang may still speak of what came before it (a node
+    # slow to start on a cold machine lags, and says so): the hang has a report of its own.
+    hung = [(arrival, message) for arrival, message in errors if 'inference hung' in message]
+    assert hung, f'no ERROR names the hang; the first after it: {errors[0][1]}'
+    arrival, message = hung[0]
     print(f'ERROR {arrival - hung_run.hung_at:.2f} s after the hang: {message}')
-    assert 'inference hung' in message and 'restarted' in message
+    assert message.startswith('inference hung') and 'restarted' in message
     assert 'inference hung' in hung_run.log
 
 
