@@ -352,13 +352,12 @@ SMOOTH_FIT_FRAMES = 15
 _NOISE_TO_SECOND_DIFFERENCE = np.sqrt(6.0) * 1.5382
 
 
-def _fit_at_last(frames: int) -> np.ndarray:
-    """Weights [frames]: a quadratic least-squares fit of the frames, read at the last."""
-    times = np.arange(frames) - (frames - 1.0)
-    return np.linalg.pinv(np.vander(times, 3))[-1]
+def _quadratic_fit_at_zero(times: np.ndarray) -> np.ndarray:
+    """Weights [n]: a quadratic least-squares fit of samples at ``times`` [n], read at 0."""
+    return np.linalg.pinv(np.vander(np.asarray(times, dtype=float), 3))[-1]
 
 
-_SMOOTH_WEIGHTS = _fit_at_last(SMOOTH_FIT_FRAMES)
+_SMOOTH_WEIGHTS = _quadratic_fit_at_zero(np.arange(SMOOTH_FIT_FRAMES) - (SMOOTH_FIT_FRAMES - 1))
 
 
 def tracker_noise(history: np.ndarray) -> np.ndarray:
@@ -380,7 +379,7 @@ def tracker_noise(history: np.ndarray) -> np.ndarray:
 # jitter its 1 s error grew by a tenth. So the network sees the history smoothed as far as
 # the velocity is not trusted (not at all for clean histories): each frame replaced by a
 # quadratic fit over DENOISE_FRAMES around it (the ends: the first or last such frames).
-# Chosen on the validation files over 7, 9 and 11 frames (README, Model: the first frames).
+# Chosen on the validation files over 7 and 9 frames (README, Model: the first frames).
 DENOISE_FRAMES = 5
 
 
@@ -391,8 +390,7 @@ def _local_fits(frames: int) -> np.ndarray:
     span = min(DENOISE_FRAMES, frames)
     for t in range(frames):
         first = int(np.clip(t - span // 2, 0, frames - span))
-        times = np.arange(first, first + span) - t
-        fits[t, first:first + span] = np.linalg.pinv(np.vander(times, 3))[-1]
+        fits[t, first:first + span] = _quadratic_fit_at_zero(np.arange(first, first + span) - t)
     return fits
 
 

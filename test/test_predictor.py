@@ -8,6 +8,9 @@ import torch
 
 from symlabel_ros import augment, body, dataset
 from symlabel_ros.augment import turn_about_z
+from symlabel_ros.evaluation import robustness, scoring
+from symlabel_ros.evaluation.methods import forecast_batched
+from symlabel_ros.evaluation.protocols import PROTOCOLS
 from symlabel_ros.predictor import BUNDLED_MODEL, ModelFileError, Predictor
 
 
@@ -80,16 +83,15 @@ def test_a_person_standing_still_stays_put(predictor, walking):
 
 def test_tracker_jitter_costs_at_most_a_tenth_at_one_second(predictor, cmu_root):
     """Issue 12's limit on the robust protocol's jitter row (draw 0), world frame."""
-    from symlabel_ros.evaluation import robustness
-    from symlabel_ros.evaluation.methods import forecast_batched
-    from symlabel_ros.evaluation.protocols import PROTOCOLS
-    from symlabel_ros.evaluation.scoring import score, TestSet
-    test_set = TestSet.build(dataset.load_cmu(cmu_root, 'test'), PROTOCOLS['strided'])
+    test_set = scoring.TestSet.build(dataset.load_cmu(cmu_root, 'test'), PROTOCOLS['strided'])
     (jitter,) = [c for c in robustness.transforms() if c.name == 'jitter 15 mm (history)']
     noisy, _ = robustness.changed_windows(jitter, test_set.observed, test_set.future)
-    errors = [score(forecast_batched(predictor, observed, 50)['poses'], test_set)[0]
-              ['world'][-1] for observed in (test_set.observed, noisy)]
-    assert errors[1] <= 1.10 * errors[0], f'1 s world {errors[1]:.2f} mm vs {errors[0]:.2f}'
+
+    def world_1s(observed):
+        poses = forecast_batched(predictor, observed, test_set.protocol.future_frames)['poses']
+        return scoring.score(poses, test_set)[0]['world'][-1]
+    clean, jittered = world_1s(test_set.observed), world_1s(noisy)
+    assert jittered <= 1.10 * clean, f'1 s world {jittered:.2f} mm vs {clean:.2f}'
 
 
 def test_longer_history_uses_latest_frames_and_batches_agree(predictor, walking):
