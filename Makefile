@@ -47,7 +47,8 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test colcon-test demo bench bench-compare soak train train-seed eval model-card \
+.PHONY: venv test colcon-test demo bench bench-compare soak train train-seed \
+	train-seed-labels eval model-card \
 	lint clean distclean
 
 venv: $(STAMP)
@@ -137,24 +138,33 @@ soak: venv
 	$(ROS_ENV) $(BIN)/symlabel_bench --soak $(SECONDS) --persons $(PERSONS) \
 		--json results/soak.json --markdown results/soak.md
 
-# A labels model and its ablation without labels, side by side (one core each), through
-# the same stages: the labels model's f_F is trained again on top of it (stage
-# label_forecaster, f_L and f_G frozen), then f_G of both (stage pose_generator: the same
-# 12 epochs for each). $(1): the labels model, $(2): the ablation, $(3): the checkpoint
-# folder, $(4): flags for every run. Each stage rewrites the file it starts from;
-# symlabel_train makes the folders it writes into.
+# A labels model through its stages: every network (config/train.yaml), then its f_F
+# trained again on top of it (stage label_forecaster, f_L and f_G frozen), then its f_G
+# (stage pose_generator). $(1): the model file, $(2): the checkpoint folder, $(3): flags
+# for every run. Each stage rewrites the file it starts from; symlabel_train makes the
+# folders it writes into.
+define train_labels
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml --output $(1) \
+	  --checkpoint $(2)/default.pt $(3) && \
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml \
+	  --init $(1) --output $(1) --checkpoint $(2)/label_forecaster.pt $(3) && \
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
+	  --init $(1) --output $(1) --checkpoint $(2)/pose_generator.pt $(3)
+endef
+
+# Its ablation without labels through the same f_G stage (the same 12 epochs).
+define train_ablation
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml --output $(1) \
+	  --checkpoint $(2)/no_labels.pt $(3) && \
+	$(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
+	  --init $(1) --output $(1) --checkpoint $(2)/pose_generator_no_labels.pt $(3)
+endef
+
+# Both side by side (one core each). $(1): the labels model, $(2): the ablation, $(3): the
+# checkpoint folder, $(4): flags for every run.
 define train_pair
-	($(ROS_ENV) $(BIN)/symlabel_train --config config/train.yaml --output $(1) \
-	   --checkpoint $(3)/default.pt $(4) && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_label_forecaster.yaml \
-	   --init $(1) --output $(1) --checkpoint $(3)/label_forecaster.pt $(4) && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
-	   --init $(1) --output $(1) --checkpoint $(3)/pose_generator.pt $(4)) & main=$$!; \
-	($(ROS_ENV) $(BIN)/symlabel_train --config config/train_no_labels.yaml --output $(2) \
-	   --checkpoint $(3)/no_labels.pt $(4) && \
-	 $(ROS_ENV) $(BIN)/symlabel_train --config config/train_pose_generator.yaml \
-	   --init $(2) --output $(2) --checkpoint $(3)/pose_generator_no_labels.pt $(4)) \
-	   & ablation=$$!; \
+	($(call train_labels,$(1),$(3),$(4))) & main=$$!; \
+	($(call train_ablation,$(2),$(3),$(4))) & ablation=$$!; \
 	wait $$main && wait $$ablation
 endef
 
@@ -178,6 +188,22 @@ train-seed: venv
 	  $(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol $$protocol \
 	    --methods symlabel,symlabel_no_labels --model $(SEED_DIR)/labels.pt \
 	    --ablation $(SEED_DIR)/no_labels.pt --json results/seeds/seed$(SEED)_$$protocol.json; \
+	done
+
+# The labels model of seed SEED alone, trained again (after a change the ablation does
+# not see: its f_G has no label input), then scored on the test split beside the
+# ablation's scores of results/seeds/ (symlabel_eval --keep).
+train-seed-labels: venv
+	@[[ "$(SEED)" =~ ^[0-9]+$$ ]] || { echo 'usage: make train-seed-labels SEED=S (S: 1, 2, ...)'; exit 2; }
+	@for protocol in strided long; do [[ -f results/seeds/seed$(SEED)_$$protocol.json ]] || { \
+	  echo "results/seeds/seed$(SEED)_$$protocol.json is missing: make train-seed SEED=$(SEED)"; \
+	  exit 2; }; done
+	$(call train_labels,$(SEED_DIR)/labels.pt,checkpoints/seed$(SEED),--seed $(SEED) $(TRAIN_FLAGS))
+	for protocol in strided long; do \
+	  $(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol $$protocol \
+	    --methods symlabel --model $(SEED_DIR)/labels.pt \
+	    --keep results/seeds/seed$(SEED)_$$protocol.json \
+	    --json results/seeds/seed$(SEED)_$$protocol.json; \
 	done
 
 eval: venv

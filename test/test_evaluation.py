@@ -111,6 +111,24 @@ def test_symlabel_eval_reproduces_the_baseline_targets(cmu_root, tmp_path, capsy
         assert (tmp_path / png).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
 
+def test_a_method_scored_again_keeps_the_others_of_an_earlier_report(cmu_root, tmp_path):
+    earlier = tmp_path / 'earlier.json'
+    common = ['--data', str(cmu_root), '--split', 'test', '--protocol', 'long']
+    assert evaluation.main(common + ['--methods', 'zero_velocity,constant_velocity',
+                                     '--json', str(earlier)]) == 0
+    again = tmp_path / 'again.json'
+    assert evaluation.main(common + ['--methods', 'zero_velocity', '--keep', str(earlier),
+                                     '--json', str(again)]) == 0
+    before, after = (json.loads(path.read_text()) for path in (earlier, again))
+    assert after['methods'] == before['methods']
+    # Another stride scores other windows: their errors cannot stand side by side.
+    assert evaluation.main(common + ['--methods', 'zero_velocity', '--stride', '20',
+                                     '--keep', str(earlier)]) == 2
+    with pytest.raises(SystemExit):
+        evaluation.main(['--data', str(cmu_root), '--protocol', 'robust',
+                         '--keep', str(earlier)])
+
+
 class _ScriptedScheme:
     """Labels walking files 0 everywhere and cannot label the other actions."""
 

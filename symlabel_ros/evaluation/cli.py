@@ -53,6 +53,11 @@ def _parser() -> argparse.ArgumentParser:
                              'signs, sway): another draw shows how much a row owes to it')
     parser.add_argument('--device', default='cpu')
     parser.add_argument('--batch', type=int, default=64, help='windows per forecast call')
+    parser.add_argument('--keep', default=None, metavar='JSON',
+                        help='an earlier --json report of the same split and protocol: '
+                             'its methods that this run does not evaluate are kept in '
+                             'this report (one model trained again, the others scored '
+                             'before; strided and long protocols)')
     parser.add_argument('--json', default=None, help='write the report as JSON here')
     parser.add_argument('--markdown', default=None, help='write markdown tables here')
     parser.add_argument('--plot', default=None, help='PNG of error against horizon')
@@ -77,6 +82,8 @@ def main(argv=None) -> int:
     if not folder.is_dir():
         parser.error(f'{args.data} is not a CMU-Mocap folder: {folder} is missing')
     protocol = PROTOCOLS[args.protocol]
+    if args.keep and args.protocol in ('robust', 'collision'):
+        parser.error('--keep is for the strided, 8, 256 and long protocols')
     if args.stride is not None:
         if args.stride < 1:
             parser.error('--stride must be at least 1')
@@ -103,6 +110,13 @@ def main(argv=None) -> int:
         return 2
     evaluation.report['data'] = str(args.data)
     evaluation.report['split'] = args.split
+    if args.keep:
+        try:
+            kept = keep_methods(evaluation.report, json.loads(Path(args.keep).read_text()))
+        except (OSError, ValueError) as error:
+            log(f'error: --keep {args.keep}: {error}')
+            return 2
+        log(f'kept from {args.keep}: {", ".join(kept) or "nothing"}')
     text = markdown(evaluation.report)
     print(text)
     if args.json:
@@ -116,6 +130,22 @@ def main(argv=None) -> int:
         Path(args.examples).parent.mkdir(parents=True, exist_ok=True)
         plot_examples(evaluation, args.examples)
     return 0
+
+
+# What two reports must share for one's methods to stand beside the other's.
+_SAME_WINDOWS = ('protocol', 'split', 'observed_frames', 'future_frames', 'horizons_ms',
+                 'npss_ranges_s', 'windows', 'windows_per_action')
+
+
+def keep_methods(report: dict, earlier: dict) -> list:
+    """Copy into ``report`` the methods of ``earlier`` it lacks; return their names."""
+    differ = [key for key in _SAME_WINDOWS if report.get(key) != earlier.get(key)]
+    if differ:
+        raise ValueError(f'it scored other windows ({", ".join(differ)} differ)')
+    kept = [name for name in earlier.get('methods', {}) if name not in report['methods']]
+    for name in kept:
+        report['methods'][name] = earlier['methods'][name]
+    return kept
 
 
 def _main_robust(args, methods, skipped, log) -> int:
