@@ -47,7 +47,7 @@ INSTALL_INPUTS := requirements.txt setup.py setup.cfg package.xml resource/symla
 	launch config symlabel_ros/models \
 	$(wildcard launch/*.launch.py config/* symlabel_ros/models/*.pt) $(ROS2_WHEEL_FILES)
 
-.PHONY: venv test colcon-test demo bench bench-compare soak train train-seed \
+.PHONY: venv test colcon-test demo bench bench-compare soak train train-labels train-seed \
 	train-seed-labels eval model-card \
 	lint clean distclean
 
@@ -174,6 +174,10 @@ TRAIN_FLAGS ?=
 # The bundled model and its ablation.
 train: venv
 	$(call train_pair,$(MODEL),$(ABLATION),checkpoints,$(TRAIN_FLAGS))
+
+# The bundled labels model alone (after a change its ablation does not see).
+train-labels: venv
+	$(call train_labels,$(MODEL),checkpoints,$(TRAIN_FLAGS))
 
 # Another seed of both (seeds/SEED/, ignored by git), trained as the bundled pair, then
 # scored on the test split into results/seeds/, which make model-card and

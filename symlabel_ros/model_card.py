@@ -365,7 +365,8 @@ def model_card(model_path, eval_json, data_root, long_json=None, robust_json=Non
         _over_seeds(seed_jsons),
         _sweeps(warmup_jsons, cluster_jsons),
         '## Reproduce\n```\nmake train        # both models (config/train.yaml, '
-        'config/train_no_labels.yaml)\nmake eval         # results/eval*.json, .md, .png '
+        'config/train_no_labels.yaml)\nmake train-labels # the labels model alone (the '
+        'ablation sees no labels)\nmake eval         # results/eval*.json, .md, .png '
         '(strided, long and robust protocols)\nmake model-card   # this file\n```',
     ]) + '\n'
 

@@ -133,7 +133,7 @@ def test_labels_depend_on_a_bounded_window(by_folder):
     joints = np.concatenate([s.joints for s in by_folder['jumping']]
                             + [s.joints for s in by_folder['walking']])
     full = lb.kinematic_labels(joints)
-    radius = 150  # 3 s, above the 2.5 s the windows add up to
+    radius = 200  # 4 s, above the 3.5 s the windows add up to
     for centre in range(radius, len(joints) - radius, 331):
         part = lb.kinematic_labels(joints[centre - radius:centre + radius + 1])
         assert part[radius] == full[centre], centre
@@ -212,6 +212,36 @@ def test_synthetic_squat_lean_kneel_and_floor_sitting():
                                              [1.0, 1.5, 2.0]))
         assert NAMES[labels[0]] == 'standing'
         assert np.all(labels[-60:] == _id(name)), name
+
+
+def _jump(hold_s=0.0, flight_s=0.3, height=0.2):
+    """Stand, crouch (holding the squat ``hold_s``), jump ``height`` m, land, stand."""
+    keys = [STAND, STAND, SQUAT] + ([SQUAT] if hold_s else []) + [STAND]
+    before = _motion(keys, [1.0, 0.5] + ([hold_s] if hold_s else []) + [0.25])
+    u = np.linspace(0.0, 1.0, int(round(flight_s * 50)) + 2)[1:-1]
+    flight = np.repeat(before[-1:], len(u), 0)
+    flight[:, :, 2] += (4.0 * height * u * (1.0 - u))[:, None]
+    landing = _motion([STAND, SQUAT, STAND, STAND], [0.2, 0.5, 1.0])
+    return np.concatenate([before, flight, landing])
+
+
+def test_synthetic_jump_with_its_crouch_and_recovery_is_jumping():
+    # The landing's recovery is no standing up: it belongs to the jump.
+    names = [name for name, _ in _segments(lb.kinematic_labels(_jump()))]
+    assert names == ['standing', 'jumping', 'standing']
+    # A squat held 2 s before a jump stays a squat.
+    names = [name for name, _ in _segments(lb.kinematic_labels(_jump(hold_s=2.0)))]
+    assert names == ['standing', 'sitting down', 'squatting', 'jumping', 'standing']
+
+
+def test_the_low_postures_of_real_jumping_are_jumps(by_folder):
+    # Nobody sits or squats in CMU's jumping files: every crouch is a take-off's, every
+    # rise from a low posture a landing's (the rules once read them as sitting down,
+    # standing up and squatting).
+    for seq in by_folder['jumping']:
+        labels = lb.kinematic_labels(seq.joints)
+        assert _share(labels, 'sitting down', 'standing up', 'squatting', 'sitting') == 0.0, \
+            seq.name
 
 
 def test_synthetic_labels_ignore_body_size_and_floor_offset():

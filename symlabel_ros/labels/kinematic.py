@@ -55,6 +55,7 @@ THRESHOLDS = {
     'jump_vertical_speed': 0.6,   # m/s, |vertical hip velocity| a jump reaches
     'jump_before_s': 0.5,         # jumping starts this long before the flight
     'jump_after_s': 0.3,          # and ends this long after it (crouch and landing)
+    'jump_posture_max_s': 1.0,    # a crouch / recovery up to this long touching a jump: jumping
     'run_flight_window_s': 0.8,   # a flight phase within +-0.4 s supports running
     'kneel_knee_height': 0.18,    # L, a knee this close to the floor: kneeling
     'low_hip_height': 0.75,       # L, hip centre below: a low posture
@@ -246,6 +247,26 @@ def _raw_kinematic(f: Dict[str, np.ndarray]) -> np.ndarray:
     return labels
 
 
+# The postures a jump passes through: the crouch before the take-off (the hip going down,
+# low, the torso pitched forward) and the recovery after the landing (the hip going up).
+_JUMP_POSTURES = [KINEMATIC_INDEX[name] for name in
+                  ('sitting down', 'standing up', 'squatting', 'leaning down')]
+
+
+def _jump_postures(labels: np.ndarray) -> np.ndarray:
+    """Label jumping each posture stretch (at most ``jump_posture_max_s``) touching a jump."""
+    jumping = KINEMATIC_INDEX['jumping']
+    posture = np.isin(labels, _JUMP_POSTURES)
+    longest = _frames(THRESHOLDS['jump_posture_max_s'])
+    out = labels.copy()
+    for start, end in zip(*_segments(posture.astype(np.int64))):
+        touches = ((start > 0 and labels[start - 1] == jumping)
+                   or (end < len(labels) and labels[end] == jumping))
+        if posture[start] and end - start <= longest and touches:
+            out[start:end] = jumping
+    return out
+
+
 def mode_filter(labels: np.ndarray, half: int, num_labels: int) -> np.ndarray:
     """Centred mode filter over 2*half+1 frames; ties keep the frame's own label."""
     labels = np.asarray(labels, dtype=np.int64)
@@ -292,9 +313,9 @@ def kinematic_labels(joints: np.ndarray) -> np.ndarray:
 
     Joints are canonical, metres, z up (REP 103); the floor may sit at any height and
     the person may be of any size. Every window is centred and bounded: a frame's
-    label depends only on frames within 2.5 s of it (feature and rule windows 1.6 s,
-    mode filter 0.15 s, segment merging 2 x 0.4 s), so online a label is final once
-    2.5 s of later frames have arrived.
+    label depends only on frames within 3.5 s of it (feature and rule windows 1.6 s,
+    mode filter 0.15 s, segment merging 2 x 0.4 s, a jump's postures 1 s), so online a
+    label is final once 3.5 s of later frames have arrived.
 
     Features (L = leg length = thigh + shin, median within +-1 s; floor = lowest ankle
     within +-0.5 s; hip = the mid-hip point; heights are above the floor, in L; poses
@@ -309,6 +330,9 @@ def kinematic_labels(joints: np.ndarray) -> np.ndarray:
     - jumping: a flight phase (both ankles > 0.12 L above the floor, or the hip
       > 1.12 L, for >= 3 frames) with a vertical hip speed > 0.6 m/s within +-0.25 s,
       from 0.5 s before it (the crouch) to 0.3 s after it (the landing), not running;
+      after the smoothing below, a stretch of sitting down, standing up, squatting or
+      leaning down of at most 1 s that touches a jump joins it (a deep crouch before
+      the take-off, the rise after the landing);
     - running: speed >= 2.0 m/s, or >= 1.3 m/s with a flight phase without fast
       vertical hip motion within +-0.4 s;
     - kneeling: a knee < 0.18 L above the floor and the hip >= 0.2 L;
@@ -334,10 +358,10 @@ def kinematic_labels(joints: np.ndarray) -> np.ndarray:
 
 
 def _smoothed(raw: np.ndarray) -> np.ndarray:
-    """Apply the mode filter and the merging of short segments of ``kinematic_labels``."""
+    """Apply the mode filter, the merging of short segments and the jump's postures."""
     t = THRESHOLDS
     smoothed = mode_filter(raw, _half(t['mode_window_s']), len(KINEMATIC_LABELS))
-    return merge_short_segments(smoothed, _frames(t['min_segment_s']))
+    return _jump_postures(merge_short_segments(smoothed, _frames(t['min_segment_s'])))
 
 
 def gait_labels(joints: np.ndarray) -> np.ndarray:
@@ -348,7 +372,7 @@ def gait_labels(joints: np.ndarray) -> np.ndarray:
     is ahead along the heading (the left ankle's lead over the right, averaged over
     0.1 s). Within each walking or running segment, a foot's stretch shorter than 0.2 s
     joins its longer neighbour, so the segments of ``kinematic_labels`` stay as they are
-    and a label still depends on frames within 2.5 s only.
+    and a label still depends on frames within 3.5 s only.
     """
     features = kinematic_features(joints)
     labels = _smoothed(_raw_kinematic(features))
