@@ -259,7 +259,7 @@ def _jump_postures(labels: np.ndarray) -> np.ndarray:
     posture = np.isin(labels, _JUMP_POSTURES)
     longest = _frames(THRESHOLDS['jump_posture_max_s'])
     out = labels.copy()
-    for start, end in zip(*_segments(posture.astype(np.int64))):
+    for start, end in zip(*_segments(posture)):
         touches = ((start > 0 and labels[start - 1] == jumping)
                    or (end < len(labels) and labels[end] == jumping))
         if posture[start] and end - start <= longest and touches:
