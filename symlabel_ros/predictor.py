@@ -135,8 +135,14 @@ class Predictor:
         return history
 
     def forecast(self, history: np.ndarray, horizon_frames: int,
-                 warmup: Optional[int] = None) -> Forecast:
-        """Forecast horizon_frames 50 Hz frames after the last observed one."""
+                 warmup: Optional[int] = None,
+                 future_labels: Optional[np.ndarray] = None) -> Forecast:
+        """
+        Forecast horizon_frames 50 Hz frames after the last observed one.
+
+        ``future_labels`` [P, horizon_frames] (label ids) replace f_F's forecast as f_G's
+        future labels: the labels oracle of the evaluation (the torch engine runs it).
+        """
         history = self.check_history(history)
         warmup = self.default_warmup if warmup is None else int(warmup)
         if not 0 <= warmup < self.history_frames:
@@ -148,9 +154,11 @@ class Predictor:
         # goes back onto the history as observed.
         trust = velocity_trust(history)
         frame, local = PersonFrame.observe(denoised(history, trust))
-        future, observed_logits, future_logits = self._run(
-            local.reshape(persons, self.history_frames, -1).astype(np.float32),
-            horizon_frames, warmup)
+        poses = local.reshape(persons, self.history_frames, -1).astype(np.float32)
+        if future_labels is not None:
+            future_labels = self._check_labels(future_labels, persons, horizon_frames)
+        future, observed_logits, future_logits = self._run(poses, horizon_frames, warmup,
+                                                           future_labels)
         future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
         observed_probs, future_probs = softmax(observed_logits), softmax(future_logits)
         return Forecast(poses=forecast_to_world(frame, history, local, future, trust),
@@ -160,11 +168,25 @@ class Predictor:
                         observed_label_probs=observed_probs,
                         times=np.arange(1, horizon_frames + 1) * DT)
 
-    def _run(self, poses: np.ndarray, future: int, warmup: int):
+    def _check_labels(self, labels, persons: int, horizon_frames: int) -> np.ndarray:
+        labels = np.asarray(labels)
+        if labels.shape != (persons, horizon_frames) or labels.dtype.kind not in 'iu':
+            raise ValueError(f'future_labels must be label ids [{persons}, {horizon_frames}],'
+                             f' got {labels.dtype} {labels.shape}')
+        if labels.size and not 0 <= labels.min() <= labels.max() < len(self.label_names):
+            raise ValueError(f'future_labels must be in 0..{len(self.label_names) - 1}')
+        return labels
+
+    def _run(self, poses: np.ndarray, future: int, warmup: int,
+             future_labels: Optional[np.ndarray] = None):
         """Run the network: numpy poses, observed and future label logits."""
-        if self.engine == 'process':
+        if future_labels is None and self.engine == 'process':
             return self._process.forecast(poses, future, warmup)
-        if self.engine == 'numpy':
+        if future_labels is None and self.engine == 'numpy':
             return self._numpy_net.forecast(poses, future, warmup)
-        outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup)
+        # The torch modules (the GPU, the torch engine, the labels oracle).
+        labels = (None if future_labels is None
+                  else torch.from_numpy(future_labels.astype(np.int64)).to(self.device))
+        outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup,
+                                    labels)
         return tuple(x.cpu().numpy() for x in outputs)

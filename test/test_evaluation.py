@@ -235,6 +235,17 @@ def test_a_model_file_through_the_predictor(cmu_root, tmp_path):
                                      'repeat_last_accuracy_1s', 'transitions_1s'}
     assert all(0.0 <= report['labels'][k] <= 1.0 for k in
                ('observed_accuracy', 'forecast_accuracy_1s', 'repeat_last_accuracy_1s'))
+    # The labels oracle: named only, the model's f_G fed the true future labels (none
+    # of its own to score); not for the protocols that change the windows.
+    rc = evaluation.main(['--data', str(cmu_root), '--protocol', '8', '--json', str(out),
+                          '--model', str(model), '--methods', 'symlabel,symlabel_true_labels'])
+    oracle = json.loads(out.read_text())['methods']
+    assert rc == 0 and list(oracle) == ['symlabel', 'symlabel_true_labels']
+    assert 'labels' in oracle['symlabel'] and 'labels' not in oracle['symlabel_true_labels']
+    assert np.isfinite(oracle['symlabel_true_labels']['world']).all()
+    with pytest.raises(SystemExit):
+        evaluation.main(['--data', str(cmu_root), '--protocol', 'robust', '--model',
+                         str(model), '--methods', 'symlabel_true_labels'])
 
 
 def test_bundled_model_through_the_predictor(cmu_root, tmp_path):

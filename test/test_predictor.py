@@ -2,6 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The Predictor seam: bundled weights, frames, errors."""
 
+import copy
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -183,6 +186,27 @@ def test_a_truncated_model_file_is_refused(tmp_path):
     truncated.write_bytes(BUNDLED_MODEL.read_bytes()[:-5000])
     with pytest.raises(ModelFileError, match='truncated'):
         Predictor.load(truncated)
+
+
+def test_the_labels_oracle_feeds_f_g_the_labels_it_is_given(predictor, walking):
+    # The evaluation's labels oracle (f_G fed the true future labels): fed f_F's own
+    # labels one-hot (as a model without label distributions takes them), f_G forecasts
+    # what the model forecasts; fed other labels, other poses.
+    net = copy.deepcopy(predictor.net)
+    net.cfg = dataclasses.replace(net.cfg, soft_labels=False)
+    one_hot = Predictor(net, predictor.meta, engine='torch')
+    history = np.stack([walking[:50], walking[40:90]])
+    own = one_hot.forecast(history, 50)
+    fed = one_hot.forecast(history, 50, future_labels=own.labels)
+    np.testing.assert_allclose(fed.poses, own.poses, atol=1e-5)
+    np.testing.assert_array_equal(fed.labels, own.labels)
+    standing = np.full_like(own.labels, predictor.label_names.index('standing'))
+    told_standing = one_hot.forecast(history, 50, future_labels=standing)
+    np.testing.assert_array_equal(told_standing.labels, standing)
+    assert np.abs(told_standing.poses - own.poses).max() > 0.05
+    for bad in (standing[:, :10], standing + 99, standing.astype(float)):
+        with pytest.raises(ValueError, match='future_labels'):
+            one_hot.forecast(history, 50, future_labels=bad)
 
 
 @pytest.mark.parametrize('engine', ['process', 'torch'])

@@ -23,15 +23,17 @@ ablation over several seeds' reports (``seeds``).
 
 Every method forecasts through the Predictor contract (``forecast(history,
 horizon_frames)`` returning an object with ``.poses``): the model, its ablation without
-labels, and the zero- and constant-velocity baselines defined here. MPJPE is the error
-AT a horizon's frame (index horizon / 20 ms - 1), in millimetres, in the world frame and
-pelvis-relative ('local'), averaged per action and then over actions.
+labels, and the zero- and constant-velocity baselines defined here; on request
+(``symlabel_true_labels``) the labels oracle, the model with f_G fed the true future
+labels. MPJPE is the error AT a horizon's frame (index horizon / 20 ms - 1), in
+millimetres, in the world frame and pelvis-relative ('local'), averaged per action and
+then over actions.
 """
 
 from symlabel_ros.evaluation.baselines import ConstantVelocity, ZeroVelocity
 from symlabel_ros.evaluation.cli import main
 from symlabel_ros.evaluation.methods import ABLATION_METHOD, ALL_METHODS, build_methods, \
-    forecast_batched, load_model, MethodUnavailable, MODEL_METHOD, MODELS_DIR
+    forecast_batched, load_model, MethodUnavailable, MODEL_METHOD, MODELS_DIR, ORACLE_METHOD
 from symlabel_ros.evaluation.plots import plot_errors, plot_examples
 from symlabel_ros.evaluation.protocols import OBSERVED_FRAMES, Protocol, protocol_windows, \
     PROTOCOLS
@@ -42,7 +44,8 @@ from symlabel_ros.evaluation.scoring import evaluate, evaluate_robust, Evaluatio
 __all__ = [
     'ABLATION_METHOD', 'ALL_METHODS', 'build_methods', 'ConstantVelocity', 'evaluate',
     'evaluate_robust', 'Evaluation', 'forecast_batched', 'load_model', 'main', 'markdown',
-    'MethodUnavailable', 'MODEL_METHOD', 'MODELS_DIR', 'OBSERVED_FRAMES', 'plot_errors',
+    'MethodUnavailable', 'MODEL_METHOD', 'MODELS_DIR', 'OBSERVED_FRAMES', 'ORACLE_METHOD',
+    'plot_errors',
     'plot_examples', 'Protocol', 'protocol_windows', 'PROTOCOLS', 'robust_markdown', 'score',
     'TestSet', 'ZeroVelocity',
 ]

@@ -12,7 +12,8 @@ import sys
 from symlabel_ros import dataset
 from symlabel_ros.collision import GuardLimits
 from symlabel_ros.evaluation import collision_eval, robustness
-from symlabel_ros.evaluation.methods import ALL_METHODS, build_methods, MethodUnavailable
+from symlabel_ros.evaluation.methods import ALL_METHODS, build_methods, KNOWN_METHODS, \
+    MethodUnavailable, ORACLE_METHOD
 from symlabel_ros.evaluation.plots import plot_errors, plot_examples
 from symlabel_ros.evaluation.protocols import PROTOCOLS
 from symlabel_ros.evaluation.reports import markdown, robust_markdown
@@ -43,7 +44,10 @@ def _parser() -> argparse.ArgumentParser:
                         help='model file trained without labels (default: bundled '
                              'models/no_labels.pt if present)')
     parser.add_argument('--methods', default=','.join(ALL_METHODS),
-                        help=f'comma-separated subset of {",".join(ALL_METHODS)}')
+                        help=f'comma-separated subset of {",".join(ALL_METHODS)} '
+                             f'(the default), or {ORACLE_METHOD}: the model with f_G fed '
+                             'the true future labels of its scheme (--model), how far '
+                             'better label forecasts could take the poses')
     parser.add_argument('--velocity-frames', type=int, default=5,
                         help='steps averaged for the constant-velocity baseline (5)')
     parser.add_argument('--warmup', type=int, default=None,
@@ -74,16 +78,18 @@ def main(argv=None) -> int:
     def log(text):
         print(f'symlabel_eval: {text}', file=sys.stderr)
     names = [n.strip() for n in args.methods.split(',') if n.strip()]
-    unknown = [n for n in names if n not in ALL_METHODS]
+    unknown = [n for n in names if n not in KNOWN_METHODS]
     if unknown or not names:
         parser.error(f'unknown method(s) {", ".join(unknown)}; '
-                     f'known: {", ".join(ALL_METHODS)}')
+                     f'known: {", ".join(KNOWN_METHODS)}')
     folder = Path(args.data) / ('test' if args.split == 'test' else 'train')
     if not folder.is_dir():
         parser.error(f'{args.data} is not a CMU-Mocap folder: {folder} is missing')
     protocol = PROTOCOLS[args.protocol]
     if args.keep and args.protocol in ('robust', 'collision'):
         parser.error('--keep is for the strided, 8, 256 and long protocols')
+    if ORACLE_METHOD in names and args.protocol in ('robust', 'collision'):
+        parser.error(f'{ORACLE_METHOD} is for the strided, 8, 256 and long protocols')
     if args.stride is not None:
         if args.stride < 1:
             parser.error('--stride must be at least 1')

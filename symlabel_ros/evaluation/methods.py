@@ -14,6 +14,10 @@ MODEL_METHOD = 'symlabel'
 ABLATION_METHOD = 'symlabel_no_labels'
 BASELINE_METHODS = ('zero_velocity', 'constant_velocity')
 ALL_METHODS = (MODEL_METHOD, ABLATION_METHOD) + BASELINE_METHODS
+# The model with f_G fed the true future labels (``TrueFutureLabels``): not a forecaster
+# (it reads the future), so only named, never among the defaults.
+ORACLE_METHOD = 'symlabel_true_labels'
+KNOWN_METHODS = ALL_METHODS + (ORACLE_METHOD,)
 MODELS_DIR = Path(__file__).resolve().parents[1] / 'models'
 ABLATION_FILE = MODELS_DIR / 'no_labels.pt'
 
@@ -37,6 +41,28 @@ def load_model(path, device: str = 'cpu'):
         raise MethodUnavailable(f'cannot load {where}: {error}') from error
 
 
+class TrueFutureLabels:
+    """
+    The labels oracle: the model with f_G fed the true future labels of its own scheme.
+
+    How far better label forecasts alone could take the poses (f_L still labels the
+    history). The evaluation hands it each window's future labels (``future_labels``).
+    """
+
+    needs_future_labels = True
+
+    def __init__(self, predictor):
+        self.predictor = predictor
+        self.history_frames = predictor.history_frames
+        self.label_scheme = predictor.label_scheme
+        self.label_names = predictor.label_names
+
+    def forecast(self, history, horizon_frames: int, warmup=None, future_labels=None):
+        if future_labels is None:
+            raise ValueError(f'{ORACLE_METHOD} needs the true future labels of each window')
+        return self.predictor.forecast(history, horizon_frames, warmup, future_labels)
+
+
 def build_methods(names: Sequence[str], model=None, ablation=None, device: str = 'cpu',
                   velocity_frames: int = 5, warn=None) -> Tuple[Dict[str, object],
                                                                 Dict[str, str]]:
@@ -54,6 +80,8 @@ def build_methods(names: Sequence[str], model=None, ablation=None, device: str =
             methods[name] = ZeroVelocity()
         elif name == 'constant_velocity':
             methods[name] = ConstantVelocity(velocity_frames)
+        elif name == ORACLE_METHOD:
+            methods[name] = TrueFutureLabels(load_model(model, device))
         elif name in (MODEL_METHOD, ABLATION_METHOD):
             path = model if name == MODEL_METHOD else ablation
             if name == ABLATION_METHOD and path is None:
@@ -69,15 +97,19 @@ def build_methods(names: Sequence[str], model=None, ablation=None, device: str =
                         raise
                     skipped[name] = str(error)
         else:
-            raise ValueError(f'unknown method {name!r}; known: {", ".join(ALL_METHODS)}')
+            raise ValueError(f'unknown method {name!r}; known: {", ".join(KNOWN_METHODS)}')
         if name in skipped and warn is not None:
             warn(f'{name}: skipped ({skipped[name]})')
     return methods, skipped
 
 
 def forecast_batched(method, observed: np.ndarray, horizon_frames: int, batch: int = 64,
-                     warmup=None) -> Dict[str, np.ndarray]:
-    """Forecast windows [N, t, 17, 3] in batches; poses and, where given, labels."""
+                     warmup=None, future_labels=None) -> Dict[str, np.ndarray]:
+    """
+    Forecast windows [N, t, 17, 3] in batches; poses and, where given, labels.
+
+    ``future_labels`` [N, horizon_frames]: the true ones, for the labels oracle.
+    """
     needed = int(getattr(method, 'history_frames', 1))
     if needed > observed.shape[1]:
         raise ValueError(f'the method needs {needed} observed frames; the protocol '
@@ -85,6 +117,8 @@ def forecast_batched(method, observed: np.ndarray, horizon_frames: int, batch: i
     parts: Dict[str, List[np.ndarray]] = {}
     for start in range(0, len(observed), batch):
         kwargs = {} if warmup is None else {'warmup': warmup}
+        if future_labels is not None:
+            kwargs['future_labels'] = future_labels[start:start + batch]
         result = method.forecast(observed[start:start + batch], horizon_frames, **kwargs)
         for key in ('poses', 'labels', 'observed_labels'):
             value = getattr(result, key, None)

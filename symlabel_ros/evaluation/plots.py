@@ -7,7 +7,7 @@ from typing import List, Optional, Sequence
 import numpy as np
 
 from symlabel_ros import metrics
-from symlabel_ros.evaluation.methods import ABLATION_METHOD, MODEL_METHOD
+from symlabel_ros.evaluation.methods import ABLATION_METHOD, MODEL_METHOD, ORACLE_METHOD
 from symlabel_ros.evaluation.scoring import Evaluation, TestSet
 from symlabel_ros.figures import draw_side_view
 from symlabel_ros.metrics import horizon_index
@@ -15,7 +15,7 @@ from symlabel_ros.model_frame import ModelFrame
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import JOINT_INDEX
 
-COLORS = {MODEL_METHOD: 'tab:green', ABLATION_METHOD: 'tab:olive',
+COLORS = {MODEL_METHOD: 'tab:green', ABLATION_METHOD: 'tab:olive', ORACLE_METHOD: 'tab:cyan',
           'zero_velocity': 'tab:purple', 'constant_velocity': 'tab:orange'}
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from symlabel_ros import dataset, metrics
 from symlabel_ros.evaluation import robustness
 from symlabel_ros.evaluation.methods import ABLATION_METHOD, forecast_batched, \
-    ground_truth_labels, MODEL_METHOD
+    ground_truth_labels, MODEL_METHOD, ORACLE_METHOD
 from symlabel_ros.evaluation.protocols import Protocol, protocol_windows, PROTOCOLS, SCALE_NOTE
 from symlabel_ros.metrics import horizon_index
 from symlabel_ros.resample import RATE_HZ
@@ -125,6 +125,19 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
     }
 
 
+def true_future_labels(method, sequences, test_set: TestSet) -> np.ndarray:
+    """Each window's future label ids [N, future] under the method's own scheme."""
+    truth = ground_truth_labels(method, sequences)
+    t, future = test_set.protocol.observed_frames, test_set.protocol.future_frames
+    if truth is None:
+        raise ValueError('the labels oracle needs a label scheme that labels this data')
+    labels = np.stack([truth[w.sequence][w.start + t:w.start + t + future]
+                       for w in test_set.windows])
+    if (labels < 0).any():
+        raise ValueError('the label scheme cannot label every test sequence')
+    return labels
+
+
 def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
              methods: Dict[str, object], batch: int = 64, warmup=None,
              skipped: Optional[Dict[str, str]] = None, log=None) -> Evaluation:
@@ -151,11 +164,15 @@ def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
     for name, method in methods.items():
         if log is not None:
             log(f'{name}: forecasting {len(test_set.windows)} windows')
-        warm = warmup if name in (MODEL_METHOD, ABLATION_METHOD) else None
+        warm = warmup if name in (MODEL_METHOD, ABLATION_METHOD, ORACLE_METHOD) else None
+        true_labels = (true_future_labels(method, sequences, test_set)
+                       if getattr(method, 'needs_future_labels', False) else None)
         outputs = forecast_batched(method, test_set.observed, protocol.future_frames,
-                                   batch, warm)
+                                   batch, warm, true_labels)
         entry, curves = score(outputs['poses'], test_set)
-        labels = label_scores(outputs, ground_truth_labels(method, sequences), test_set)
+        # The oracle's labels are the truth: nothing to score.
+        labels = None if true_labels is not None else label_scores(
+            outputs, ground_truth_labels(method, sequences), test_set)
         if labels is not None:
             entry['labels'] = labels
             if name == MODEL_METHOD:

@@ -261,17 +261,23 @@ class SymLabelNet(nn.Module):
         return logits.softmax(-1) if self.cfg.soft_labels else self.onehot(logits.argmax(-1))
 
     @torch.inference_mode()
-    def forecast(self, poses: torch.Tensor, future: int, warmup: int):
+    def forecast(self, poses: torch.Tensor, future: int, warmup: int,
+                 future_labels: torch.Tensor = None):
         """
         Forecast end to end: f_L's and f_F's labels feed f_G (``label_inputs``).
 
         Returns (poses [B, future, 51], observed label logits [B, t, L],
         future label logits [B, future, L]). Validation and GPU inference run this;
         CPU inference runs the same arithmetic in numpy (``engines.numpy_net.NumpyNet``).
+        ``future_labels`` [B, future] (ids) replace f_F's forecast: the labels oracle,
+        f_G told what the person then did (their logits: 0 for the label, -1e9 others).
         """
         observed_logits = self.labeler(poses)
-        future_logits = self.forecaster.forecast(
-            poses, self.onehot(observed_logits.argmax(-1)), future)
+        if future_labels is None:
+            future_logits = self.forecaster.forecast(
+                poses, self.onehot(observed_logits.argmax(-1)), future)
+        else:
+            future_logits = (self.onehot(future_labels) - 1.0) * 1e9
         labels = self.label_inputs(torch.cat([observed_logits, future_logits], 1))
         generator = self.generator
         state = generator.initial_state(poses, labels)
