@@ -210,14 +210,17 @@ train-seed-labels: venv
 	    --json results/seeds/seed$(SEED)_$$protocol.json; \
 	done
 
+# The strided and long reports also score the labels oracle (the model's f_G fed the true
+# future labels): how much better label forecasts could take the poses.
+EVAL_METHODS := symlabel,symlabel_no_labels,zero_velocity,constant_velocity,symlabel_true_labels
 eval: venv
 	@mkdir -p results
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test \
-		--model $(MODEL) --ablation $(ABLATION) \
+		--model $(MODEL) --ablation $(ABLATION) --methods $(EVAL_METHODS) \
 		--json results/eval.json --markdown results/eval.md \
 		--plot results/eval_errors.png --examples results/eval_examples.png
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol long \
-		--model $(MODEL) --ablation $(ABLATION) \
+		--model $(MODEL) --ablation $(ABLATION) --methods $(EVAL_METHODS) \
 		--json results/eval_long.json --markdown results/eval_long.md
 	$(ROS_ENV) $(BIN)/symlabel_eval --data $(DATA) --split test --protocol robust \
 		--model $(MODEL) --ablation $(ABLATION) \
