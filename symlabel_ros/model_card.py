@@ -283,6 +283,9 @@ SCHEME_TEXT = {
     'gait': 'Kinematic labels from the skeleton alone with the gait phase: walking and '
             'running split by the foot ahead along the heading, which swaps every step '
             '(rules and thresholds in `symlabel_ros/labels/kinematic.py`, `gait_labels`).',
+    'gait_jumps': 'The gait labels with jumping split by whether its flight carries the '
+                  'body along, in place or travelling (`symlabel_ros/labels/kinematic.py`, '
+                  '`gait_jump_labels`).',
 }
 
 

@@ -129,13 +129,14 @@ def test_invariant_to_floor_height_heading_and_position(by_folder):
     assert np.mean(lb.kinematic_labels(moved) == base) >= 0.99
 
 
-def test_labels_depend_on_a_bounded_window(by_folder):
+@pytest.mark.parametrize('label', [lb.kinematic_labels, lb.gait_labels, lb.gait_jump_labels])
+def test_labels_depend_on_a_bounded_window(by_folder, label):
     joints = np.concatenate([s.joints for s in by_folder['jumping']]
                             + [s.joints for s in by_folder['walking']])
-    full = lb.kinematic_labels(joints)
+    full = label(joints)
     radius = 200  # 4 s, above the 3.5 s the windows add up to
     for centre in range(radius, len(joints) - radius, 331):
-        part = lb.kinematic_labels(joints[centre - radius:centre + radius + 1])
+        part = label(joints[centre - radius:centre + radius + 1])
         assert part[radius] == full[centre], centre
 
 
@@ -232,6 +233,43 @@ def test_synthetic_jump_with_its_crouch_and_recovery_is_jumping():
     # A squat held 2 s before a jump stays a squat.
     names = [name for name, _ in _segments(lb.kinematic_labels(_jump(hold_s=2.0)))]
     assert names == ['standing', 'sitting down', 'squatting', 'jumping', 'standing']
+
+
+def _broad_jump(travel_m):
+    """``_jump`` whose flight carries the body ``travel_m`` forward (+x)."""
+    joints = _jump()
+    airborne = np.flatnonzero(joints[:, J['r_ankle'], 2] > ANKLE_Z + 0.01)
+    first, last = airborne[0], airborne[-1]
+    u = np.clip((np.arange(len(joints)) - first) / (last - first), 0.0, 1.0)
+    joints[:, :, 0] += (travel_m * u)[:, None]
+    return joints
+
+
+def _manners(joints):
+    """Return the manners the gait labels give jumping frames ('in place', 'travelling')."""
+    names = np.array(lb.GAIT_JUMP_LABELS)[lb.gait_jump_labels(joints)]
+    return {name.split(', ')[1] for name in names if name.startswith('jumping')}
+
+
+def test_a_jump_is_travelling_where_its_flight_carries_the_body():
+    assert _manners(_jump()) == {'in place'}
+    assert _manners(_broad_jump(0.1)) == {'in place'}
+    assert _manners(_broad_jump(0.8)) == {'travelling'}
+
+
+def test_real_broad_jumps_travel_and_hops_stay_in_place(by_folder):
+    # CMU's jumping files: single broad jumps (the hip lands over a metre from where it
+    # took off) and hopping in place (a few centimetres over seconds of hops).
+    manners = {}
+    for seq in by_folder['jumping']:
+        labels = lb.kinematic_labels(seq.joints)
+        frames = np.flatnonzero(labels == _id('jumping'))
+        hip = seq.joints[:, [J['r_hip'], J['l_hip']]].mean(axis=1)
+        travel = np.linalg.norm(hip[frames[-1], :2] - hip[frames[0], :2])
+        manners[seq.name] = _manners(seq.joints)
+        assert manners[seq.name] == ({'travelling'} if travel > 1.0 else {'in place'}), \
+            (seq.name, travel)
+    assert set().union(*manners.values()) == {'in place', 'travelling'}
 
 
 def test_the_low_postures_of_real_jumping_are_jumps(by_folder):

@@ -20,12 +20,28 @@ KINEMATIC_INDEX = {name: i for i, name in enumerate(KINEMATIC_LABELS)}
 # next, where 'walking' alone says nothing of the next half second.
 GAITS = ('walking', 'running')
 FEET = ('left foot ahead', 'right foot ahead')
-GAIT_LABELS = tuple(label for name in KINEMATIC_LABELS
-                    for label in ([f'{name}, {foot}' for foot in FEET] if name in GAITS
-                                  else [name]))
-# Each kinematic label's id among the gait labels (walking and running: the left foot's).
-_GAIT_ID = np.array([GAIT_LABELS.index(f'{name}, {FEET[0]}' if name in GAITS else name)
+# And with the manner of a jump besides: whether its flight carries the body along (a
+# broad jump travels a metre, a hop in place a few centimetres; one label for both).
+JUMPS = ('in place', 'travelling')
+_GAIT_SPLITS = {name: FEET for name in GAITS}
+_GAIT_JUMP_SPLITS = {**_GAIT_SPLITS, 'jumping': JUMPS}
+
+
+def _split_names(splits: Dict[str, Tuple[str, ...]]) -> Tuple[str, ...]:
+    return tuple(label for name in KINEMATIC_LABELS
+                 for label in ([f'{name}, {part}' for part in splits[name]]
+                               if name in splits else [name]))
+
+
+def _first_ids(splits: Dict[str, Tuple[str, ...]]) -> np.ndarray:
+    """Each kinematic label's id among the split labels (a split label: its first part's)."""
+    names = _split_names(splits)
+    return np.array([names.index(f'{name}, {splits[name][0]}' if name in splits else name)
                      for name in KINEMATIC_LABELS])
+
+
+GAIT_LABELS = _split_names(_GAIT_SPLITS)
+GAIT_JUMP_LABELS = _split_names(_GAIT_JUMP_SPLITS)
 
 _J = JOINT_INDEX
 _PELVIS, _THORAX = _J['pelvis'], _J['thorax']
@@ -56,6 +72,7 @@ THRESHOLDS = {
     'jump_before_s': 0.5,         # jumping starts this long before the flight
     'jump_after_s': 0.3,          # and ends this long after it (crouch and landing)
     'jump_posture_max_s': 1.0,    # a crouch / recovery up to this long touching a jump: jumping
+    'jump_travel': 0.35,          # L, horizontal hip travel over a flight from: travelling
     'run_flight_window_s': 0.8,   # a flight phase within +-0.4 s supports running
     'kneel_knee_height': 0.18,    # L, a knee this close to the floor: kneeling
     'low_hip_height': 0.75,       # L, hip centre below: a low posture
@@ -188,7 +205,7 @@ def kinematic_features(joints: np.ndarray) -> Dict[str, np.ndarray]:
     raise_height = ((j[:, _WRISTS, 2] - j[:, _SHOULDERS, 2]) / leg[:, None]).max(axis=1)
 
     return {
-        'leg': leg, 'floor': floor, 'hip_height': hip_height,
+        'leg': leg, 'floor': floor, 'hip_xy': hip[:, :2], 'hip_height': hip_height,
         'ankle_height_r': ankle_height[:, 0], 'ankle_height_l': ankle_height[:, 1],
         'knee_height': knee_height, 'speed': speed, 'vertical': vertical,
         'turn_rate': turn_rate, 'pitch': pitch, 'back_offset': back_offset,
@@ -197,18 +214,25 @@ def kinematic_features(joints: np.ndarray) -> Dict[str, np.ndarray]:
     }
 
 
-def _raw_kinematic(f: Dict[str, np.ndarray]) -> np.ndarray:
+def _flights(f: Dict[str, np.ndarray]) -> Tuple[np.ndarray, np.ndarray]:
+    """Flight phases [F] and fast vertical hip motion nearby [F] (take-off or landing)."""
     t = THRESHOLDS
-    n = len(f['speed'])
     airborne = ((np.minimum(f['ankle_height_r'], f['ankle_height_l']) > t['flight_height'])
                 | (f['hip_height'] > t['jump_hip_height']))
     # A flight phase: airborne for at least flight_min_s (opening removes 1-2 frame blips).
     k = max(0, _frames(t['flight_min_s']) // 2)
     flight = _dilate(_erode(airborne, k), k) if k else airborne
-    # A jump: a flight phase with a fast vertical hip motion (take-off or landing) near;
-    # other flight phases (running has little vertical hip motion) support running.
     lift = _dilate(np.abs(f['vertical']) > t['jump_vertical_speed'],
                    _half(t['jump_before_s']))
+    return flight, lift
+
+
+def _raw_kinematic(f: Dict[str, np.ndarray]) -> np.ndarray:
+    t = THRESHOLDS
+    n = len(f['speed'])
+    # A jump: a flight phase with a fast vertical hip motion (take-off or landing) near;
+    # other flight phases (running has little vertical hip motion) support running.
+    flight, lift = _flights(f)
     speed = f['speed']
     run_flight = _dilate(flight & ~lift, _half(t['run_flight_window_s']))
     running = (speed >= t['run_speed']) | (run_flight & (speed >= t['run_flight_speed']))
@@ -364,6 +388,20 @@ def _smoothed(raw: np.ndarray) -> np.ndarray:
     return _jump_postures(merge_short_segments(smoothed, _frames(t['min_segment_s'])))
 
 
+def _travelling(f: Dict[str, np.ndarray], frames: np.ndarray) -> np.ndarray:
+    """Whether the jump flight nearest each of ``frames`` carries the hip >= jump_travel L."""
+    flight, lift = _flights(f)
+    starts, ends = _segments(flight & lift)
+    jumps = (flight & lift)[starts]
+    starts, ends = starts[jumps], ends[jumps] - 1
+    if len(starts) == 0:
+        return np.zeros(len(frames), dtype=bool)
+    travel = np.linalg.norm(f['hip_xy'][ends] - f['hip_xy'][starts], axis=-1) / f['leg'][starts]
+    gap = (np.maximum(starts[None] - frames[:, None], 0)
+           + np.maximum(frames[:, None] - ends[None], 0))
+    return travel[gap.argmin(axis=1)] >= THRESHOLDS['jump_travel']
+
+
 def gait_labels(joints: np.ndarray) -> np.ndarray:
     """
     Frame-wise label ids [F] into ``GAIT_LABELS`` of 50 Hz joints [F, 17, 3].
@@ -374,12 +412,30 @@ def gait_labels(joints: np.ndarray) -> np.ndarray:
     joins its longer neighbour, so the segments of ``kinematic_labels`` stay as they are
     and a label still depends on frames within 3.5 s only.
     """
+    return _split_labels(joints, jumps=False)
+
+
+def gait_jump_labels(joints: np.ndarray) -> np.ndarray:
+    """
+    Frame-wise label ids [F] into ``GAIT_JUMP_LABELS`` of 50 Hz joints [F, 17, 3].
+
+    ``gait_labels``, with each jumping frame labelled by its nearest flight besides:
+    travelling where the hip moves at least 0.35 L horizontally from take-off to
+    landing, in place otherwise.
+    """
+    return _split_labels(joints, jumps=True)
+
+
+def _split_labels(joints: np.ndarray, jumps: bool) -> np.ndarray:
     features = kinematic_features(joints)
     labels = _smoothed(_raw_kinematic(features))
-    out = _GAIT_ID[labels]
+    out = _first_ids(_GAIT_JUMP_SPLITS if jumps else _GAIT_SPLITS)[labels]
     right = (features['left_ahead'] < 0.0).astype(np.int64)
     shortest = _frames(THRESHOLDS['min_segment_s'])
     for start, end in zip(*_segments(labels)):
         if KINEMATIC_LABELS[labels[start]] in GAITS:   # the left foot's id, + 1 for the right
             out[start:end] += merge_short_segments(right[start:end], shortest)
+    if jumps:
+        jumping = np.flatnonzero(labels == KINEMATIC_INDEX['jumping'])
+        out[jumping] += _travelling(features, jumping)   # in place's id, + 1 for travelling
     return out

@@ -10,13 +10,14 @@ import numpy as np
 from symlabel_ros import mocap
 from symlabel_ros.labels.annotations import action_labels, h36m_frame_labels, H36M_LABELS11
 from symlabel_ros.labels.clusters import ClusterLabeler
-from symlabel_ros.labels.kinematic import GAIT_LABELS, gait_labels, KINEMATIC_LABELS, \
-    kinematic_labels
+from symlabel_ros.labels.kinematic import GAIT_JUMP_LABELS, gait_jump_labels, GAIT_LABELS, \
+    gait_labels, KINEMATIC_LABELS, kinematic_labels
 
 
-SCHEMES = ('kinematic', 'gait', 'clusters', 'actions', 'h36m11')
+SCHEMES = ('kinematic', 'gait', 'gait_jumps', 'clusters', 'actions', 'h36m11')
 # The rule-based schemes: their label names are fixed by this version's code.
-_RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABELS, gait_labels)}
+_RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABELS, gait_labels),
+          'gait_jumps': (GAIT_JUMP_LABELS, gait_jump_labels)}
 RULE_SCHEMES = tuple(_RULES)
 
 
@@ -25,11 +26,12 @@ class LabelScheme:
     """
     A label source by name: its label names, how to label a sequence, its state.
 
-    ``kinematic``, ``gait`` (kinematic with the gait phase) and ``clusters`` label joints
-    alone (``label``); ``actions`` (per-file action names) and ``h36m11`` (the authors'
-    frame-wise labels) need the data set's annotation, so only ``label_sequence`` works
-    for them. ``state_dict`` /
-    ``from_state`` round-trip the scheme as numpy arrays for the model file.
+    ``kinematic``, ``gait`` (kinematic with the gait phase), ``gait_jumps`` (gait with
+    jumping in place or travelling) and ``clusters`` label joints alone (``label``);
+    ``actions`` (per-file action names) and ``h36m11`` (the authors' frame-wise labels)
+    need the data set's annotation, so only ``label_sequence`` works for them.
+    ``state_dict`` / ``from_state`` round-trip the scheme as numpy arrays for the model
+    file.
     """
 
     name: str
