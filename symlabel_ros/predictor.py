@@ -184,10 +184,9 @@ class Predictor:
             return self._process.forecast(poses, future, warmup)
         if future_labels is None and self.engine == 'numpy':
             return self._numpy_net.forecast(poses, future, warmup)
-        # The torch modules (the GPU, the torch engine, the labels oracle); the labels go
-        # only where given, so a net without the oracle (the reference path) runs too.
-        given = () if future_labels is None else (
-            torch.from_numpy(future_labels.astype(np.int64)).to(self.device),)
+        # The torch modules (the GPU, the torch engine, the labels oracle).
+        labels = (None if future_labels is None
+                  else torch.from_numpy(future_labels.astype(np.int64)).to(self.device))
         outputs = self.net.forecast(torch.from_numpy(poses).to(self.device), future, warmup,
-                                    *given)
+                                    labels)
         return tuple(x.cpu().numpy() for x in outputs)

@@ -33,15 +33,16 @@ def _split_names(splits: Dict[str, Tuple[str, ...]]) -> Tuple[str, ...]:
                                if name in splits else [name]))
 
 
-def _first_ids(splits: Dict[str, Tuple[str, ...]]) -> np.ndarray:
+def _first_ids(splits: Dict[str, Tuple[str, ...]], names: Tuple[str, ...]) -> np.ndarray:
     """Each kinematic label's id among the split labels (a split label: its first part's)."""
-    names = _split_names(splits)
     return np.array([names.index(f'{name}, {splits[name][0]}' if name in splits else name)
                      for name in KINEMATIC_LABELS])
 
 
 GAIT_LABELS = _split_names(_GAIT_SPLITS)
 GAIT_JUMP_LABELS = _split_names(_GAIT_JUMP_SPLITS)
+_GAIT_ID = _first_ids(_GAIT_SPLITS, GAIT_LABELS)
+_GAIT_JUMP_ID = _first_ids(_GAIT_JUMP_SPLITS, GAIT_JUMP_LABELS)
 
 _J = JOINT_INDEX
 _PELVIS, _THORAX = _J['pelvis'], _J['thorax']
@@ -429,7 +430,7 @@ def gait_jump_labels(joints: np.ndarray) -> np.ndarray:
 def _split_labels(joints: np.ndarray, jumps: bool) -> np.ndarray:
     features = kinematic_features(joints)
     labels = _smoothed(_raw_kinematic(features))
-    out = _first_ids(_GAIT_JUMP_SPLITS if jumps else _GAIT_SPLITS)[labels]
+    out = (_GAIT_JUMP_ID if jumps else _GAIT_ID)[labels]
     right = (features['left_ahead'] < 0.0).astype(np.int64)
     shortest = _frames(THRESHOLDS['min_segment_s'])
     for start, end in zip(*_segments(labels)):

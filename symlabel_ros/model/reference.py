@@ -76,7 +76,9 @@ class ReferenceNet:
         self.net = net
         self.cfg = net.cfg
 
-    def forecast(self, poses, future: int, warmup: int):
+    def forecast(self, poses, future: int, warmup: int, future_labels=None):
+        if future_labels is not None:
+            raise ValueError('the reference path has no labels oracle (future_labels)')
         return reference_forecast(self.net, poses, future, warmup)
 
 
