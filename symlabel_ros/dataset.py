@@ -88,17 +88,19 @@ def clean_segments(joints: np.ndarray) -> List[np.ndarray]:
     return [part for part in np.split(joints, cuts) if len(part) > 1]
 
 
-def load_cmu(root, split: str) -> List[Sequence50]:
+def load_cmu(root, split: str, by_folder: bool = False) -> List[Sequence50]:
     """
     All sequences of a CMU-Mocap split at 50 Hz.
 
     A file with capture glitches gives one sequence per clean stretch between them
-    (named ``file``, ``file:2``, ...); the test files have none.
+    (named ``file``, ``file:2``, ...); the test files have none. The action is the
+    folder's alias (walking_extra is walking), or with ``by_folder`` the folder's name.
     """
     tree = mocap.cmu_tree(root)
     sequences = []
     for path in list_files(root, split):
-        clip = mocap.load_expmap(path, tree, action_of(path))
+        action = path.parent.name if by_folder else action_of(path)
+        clip = mocap.load_expmap(path, tree, action)
         for k, part in enumerate(clean_segments(clip_to_50hz(clip))):
             name = path.stem if k == 0 else f'{path.stem}:{k + 1}'
             sequences.append(Sequence50(part, name, clip.action))

@@ -339,6 +339,34 @@ def test_labels_against_ablation_over_seeds(tmp_path, capsys):
     assert 'symlabel_no_labels' in capsys.readouterr().err
 
 
+def test_labels_against_ablation_under_each_robust_change(tmp_path, capsys):
+    """Held-out rigs and people: the labels' lead under each change, over draws."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval_robust.json')
+                      .read_text())
+    paths = []
+    for draw, jittered in enumerate((95.0, 101.0)):   # under jitter: 5 % ahead, 1 % behind
+        report = json.loads(json.dumps(base))
+        for change, row in report['changes'].items():
+            methods = row['methods']
+            methods['symlabel']['world'][-1] = jittered if change.startswith('jitter') else 90.0
+            methods['symlabel_no_labels']['world'][-1] = 100.0
+        paths.append(tmp_path / f'd{draw}.json')
+        paths[-1].write_text(json.dumps(report))
+    assert seeds.main(['--robust', *map(str, paths)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == ('| change | frame | labels mm | no labels mm | gain % over 2 runs '
+                        '| verdict |')
+    none = next(line for line in lines if line.startswith('| none | World frame |'))
+    assert '+10.0 (+10.0 to +10.0) | labels ahead on every run' in none
+    jitter = next(line for line in lines if line.startswith('| jitter 15 mm (history) | World'))
+    assert '| 98.0 | 100.0 | +2.0 (-1.0 to +5.0) | within the run spread |' in jitter
+    with pytest.raises(SystemExit):   # a strided report is not a robust one
+        seeds.main(['--robust', str(Path(__file__).resolve().parents[1] / 'results'
+                                    / 'eval.json')])
+    assert 'robust' in capsys.readouterr().err
+
+
 def test_one_method_over_seeds(tmp_path, capsys):
     """The warm-up sweep's seeds: one model per run, its mean and range over them."""
     from symlabel_ros.evaluation import seeds

@@ -56,7 +56,7 @@ def _motion(keys, seconds):
 
 def _segments(labels):
     """Run-length labels as a list of (name, frames)."""
-    starts, ends = kinematic._segments(labels)
+    starts, ends = kinematic.segment_bounds(labels)
     return [(NAMES[labels[s]], e - s) for s, e in zip(starts, ends)]
 
 
@@ -164,7 +164,7 @@ def test_gait_labels_alternate_with_the_steps_of_real_walking(by_folder):
         gait = lb.gait_labels(seq.joints)
         left, right = _gait_split(gait)
         assert 0.25 <= left.sum() / max(left.sum() + right.sum(), 1) <= 0.75, seq.name
-        starts, ends = kinematic._segments(gait)
+        starts, ends = kinematic.segment_bounds(gait)
         steps = (left | right)[starts]
         steps[[0, -1]] = False  # whole steps only (the clip cuts the first and the last)
         # a step lasts 0.3-0.8 s walking, 0.2-0.5 s running (CMU's speeds)
@@ -443,3 +443,40 @@ def test_the_labels_of_a_model_file_are_reported(cmu_root, tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     assert out[0] == 'clusters labels, CMU test split (50 Hz frames)'
     assert 'cluster ' in out[-1] and 1 <= int(out[-1].split()[0]) <= 4
+
+
+def test_the_steps_of_directing_traffic_are_steps_on_the_spot(by_folder):
+    # Issue 13 asked whether directing traffic is wrongly read as steps: its steps move
+    # as the steps of the walking_extra files do (the feet travel, the hip hardly), and
+    # nearly all their frames have a foot on the floor.
+    seqs = by_folder['directing_traffic'] + by_folder['walking_extra']
+    stats = lb.segment_stats(seqs, lb.LabelScheme.create('gait'), 'steps')
+    for action in ('directing_traffic', 'walking_extra'):
+        seconds, hip, foot, unsupported = stats[action].T
+        assert len(seconds) >= 10, action
+        assert np.median(hip) < 0.25 and np.median(foot) > 0.3, action
+        assert unsupported.sum() < 0.05 * 50 * seconds.sum(), action
+
+
+def test_the_segment_audit_counts_frames_with_no_foot_on_the_floor():
+    joints = _motion([STAND, STAND], [3.0])
+    joints[50:80, [J['r_ankle'], J['l_ankle']], 2] += 0.2   # 0.6 s of both feet off
+    scheme = lb.LabelScheme.create('kinematic')
+    seq = Sequence50(joints, 'fault', 'synthetic')
+    present = {NAMES[i] for i in lb.kinematic_labels(joints)}
+    stats = [lb.segment_stats([seq], scheme, name)['synthetic'] for name in present]
+    assert sum(s[:, 0].sum() for s in stats) == pytest.approx(len(joints) / 50)
+    assert 28 <= sum(s[:, 3].sum() for s in stats) <= 32
+    with pytest.raises(ValueError, match="no label 'leaning'"):
+        lb.segment_stats([seq], scheme, 'leaning')
+
+
+def test_the_report_audits_a_label_on_request(cmu_root, capsys):
+    assert lb.main(['--data', str(cmu_root), '--split', 'test', '--scheme', 'gait',
+                    '--segments', 'jumping']) == 0
+    out = capsys.readouterr().out
+    assert "'jumping' segments, CMU test split" in out
+    assert '| jumping |' in out.split("'jumping' segments")[1]
+    with pytest.raises(SystemExit):
+        lb.main(['--data', str(cmu_root), '--split', 'test', '--segments', 'leaning'])
+    assert "kinematic has no label 'leaning'" in capsys.readouterr().err

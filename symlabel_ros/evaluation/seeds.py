@@ -15,6 +15,8 @@ run), for runs that trained one model each, such as the warm-up sweep's seeds. W
 ``--sweep`` the runs are a sweep's (warm-up w, clusters k), grouped by the setting their
 file names start with (``w12_seed1_strided.json``: w = 12): one row per setting, the
 method's mean (range) over its runs at the claim horizons of every split and protocol.
+With ``--robust`` the runs are robust-protocol reports (draws of its random changes, or
+seeds): labels against no labels at 1 s under each change, mean gain, range and verdict.
 """
 
 import argparse
@@ -64,13 +66,13 @@ def gains(reports: Sequence[dict], frame: str) -> np.ndarray:
     return 100.0 * (ablation - model) / ablation
 
 
-def verdict(seed_gains: np.ndarray) -> str:
-    """Say which side every seed agrees on, or that the gain is within the seed spread."""
+def verdict(seed_gains: np.ndarray, run: str = 'seed') -> str:
+    """Say which side every seed (``run``) agrees on, or that the gain is within the spread."""
     if (seed_gains > 0).all():
-        return 'labels ahead on every seed'
+        return f'labels ahead on every {run}'
     if (seed_gains < 0).all():
-        return 'ablation ahead on every seed'
-    return 'within the seed spread'
+        return f'ablation ahead on every {run}'
+    return f'within the {run} spread'
 
 
 def _mean_range(values: np.ndarray) -> str:
@@ -137,6 +139,33 @@ def report(runs: Dict[str, List[dict]]) -> str:
             lines += ['', f'### {title}', ''] + error_table(reports, frame)
         lines += ['', '### Label forecaster', ''] + label_table(reports)
     return '\n'.join(lines) + '\n'
+
+
+def robust_table(paths: Sequence[Path]) -> List[str]:
+    """
+    Labels against no labels at 1 s under each change of robust reports (draws or seeds).
+
+    Per change and frame: both errors' means over the runs, the labels' mean gain % with
+    its range, and whether every run agrees on its sign.
+    """
+    reports = [json.loads(Path(path).read_text()) for path in paths]
+    if any(r.get('protocol') != 'robust' for r in reports):
+        raise ValueError('--robust takes symlabel_eval --protocol robust reports')
+    rows = []
+    for change in reports[0]['changes']:
+        methods = [r['changes'][change]['methods'] for r in reports]
+        if any(m not in ms for ms in methods for m in (MODEL_METHOD, ABLATION_METHOD)):
+            raise ValueError(f'a report has no {MODEL_METHOD} or {ABLATION_METHOD} '
+                             f'under {change!r}')
+        for frame, title in FRAMES:
+            model, ablation = (np.array([ms[m][frame][-1] for ms in methods])
+                               for m in (MODEL_METHOD, ABLATION_METHOD))
+            gain = 100.0 * (ablation - model) / np.maximum(ablation, 1e-9)
+            rows.append([change, title, f'{model.mean():.1f}', f'{ablation.mean():.1f}',
+                         f'{gain.mean():+.1f} ({gain.min():+.1f} to {gain.max():+.1f})',
+                         verdict(np.round(gain, 1), 'run')])
+    return markdown_table(['change', 'frame', 'labels mm', 'no labels mm',
+                           f'gain % over {len(reports)} runs', 'verdict'], rows, 'llrrrl')
 
 
 def _spread_cells(values: np.ndarray) -> List[str]:
@@ -249,10 +278,15 @@ def main(argv=None) -> int:
     parser.add_argument('--named', nargs='+', action='append', default=[],
                         metavar=('SETTING', 'RUN'),
                         help='with --sweep: runs of SETTING (e.g. w24) whose names do not say it')
+    parser.add_argument('--robust', action='store_true',
+                        help='runs of the robust protocol (draws or seeds): labels against '
+                             'no labels at 1 s under each change')
     parser.add_argument('--markdown', type=Path, help='write the tables here too')
     args = parser.parse_args(argv)
     try:
-        if args.sweep:
+        if args.robust:
+            text = '\n'.join(robust_table(args.runs)) + '\n'
+        elif args.sweep:
             values = sweep_values(group_by_setting(args.runs, args.named),
                                   args.method or MODEL_METHOD)
             lines = sweep_table(values) + [''] + sweep_verdicts(values)

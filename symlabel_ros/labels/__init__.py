@@ -18,7 +18,8 @@ Three sources of the paper's symbolic labels, all as per-frame int ids at 50 Hz:
 state to save and restore) so that training picks a scheme by name and the predictor
 stores it in the model file. ``python -m symlabel_ros.labels --data DIR --split train
 [--scheme gait | --model FILE]`` prints the share of each label per action folder and over
-the split (``--model``: the scheme a model file holds, such as its fitted k-means clusters).
+the split (``--model``: the scheme a model file holds, such as its fitted k-means clusters;
+``--segments LABEL``: how that label's segments move, to audit a rule).
 By job: ``kinematic``, ``clusters``, ``annotations``, ``scheme``, ``report``.
 """
 
@@ -28,7 +29,7 @@ from symlabel_ros.labels.kinematic import GAIT_JUMP_LABELS, gait_jump_labels, GA
     gait_labels, kinematic_features, KINEMATIC_INDEX, KINEMATIC_LABELS, kinematic_labels, \
     merge_short_segments, mode_filter
 from symlabel_ros.labels.report import common_labels, label_report, label_shares, \
-    load_by_folder, main, overall_shares
+    load_by_folder, main, overall_shares, segment_audit, segment_stats
 from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES, SCHEMES
 
 __all__ = [
@@ -37,5 +38,5 @@ __all__ = [
     'h36m_frame_labels', 'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS',
     'kinematic_features', 'kinematic_labels', 'label_report', 'label_shares', 'LabelScheme',
     'load_by_folder', 'main', 'merge_short_segments', 'mode_filter', 'overall_shares',
-    'RULE_SCHEMES', 'SCHEMES',
+    'RULE_SCHEMES', 'SCHEMES', 'segment_audit', 'segment_stats',
 ]

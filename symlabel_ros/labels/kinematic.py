@@ -284,7 +284,7 @@ def _jump_postures(labels: np.ndarray) -> np.ndarray:
     posture = np.isin(labels, _JUMP_POSTURES)
     longest = _frames(THRESHOLDS['jump_posture_max_s'])
     out = labels.copy()
-    for start, end in zip(*_segments(posture)):
+    for start, end in zip(*segment_bounds(posture)):
         touches = ((start > 0 and labels[start - 1] == jumping)
                    or (end < len(labels) and labels[end] == jumping))
         if posture[start] and end - start <= longest and touches:
@@ -304,7 +304,8 @@ def mode_filter(labels: np.ndarray, half: int, num_labels: int) -> np.ndarray:
     return counts.argmax(axis=1)
 
 
-def _segments(labels: np.ndarray):
+def segment_bounds(labels: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Start and end (exclusive) indices of each run of equal labels."""
     starts = np.flatnonzero(np.r_[True, labels[1:] != labels[:-1]])
     ends = np.r_[starts[1:], len(labels)]
     return starts, ends
@@ -318,7 +319,7 @@ def merge_short_segments(labels: np.ndarray, min_frames: int, passes: int = 2) -
     """
     out = np.asarray(labels, dtype=np.int64).copy()
     for _ in range(passes):
-        starts, ends = _segments(out)
+        starts, ends = segment_bounds(out)
         if len(starts) < 2:
             break
         lengths = ends - starts
@@ -392,7 +393,7 @@ def _smoothed(raw: np.ndarray) -> np.ndarray:
 def _travelling(f: Dict[str, np.ndarray], frames: np.ndarray) -> np.ndarray:
     """Whether the jump flight nearest each of ``frames`` carries the hip >= jump_travel L."""
     flight, lift = _flights(f)
-    starts, ends = _segments(flight & lift)
+    starts, ends = segment_bounds(flight & lift)
     jumps = (flight & lift)[starts]
     starts, ends = starts[jumps], ends[jumps] - 1
     if len(starts) == 0:
@@ -433,7 +434,7 @@ def _split_labels(joints: np.ndarray, jumps: bool) -> np.ndarray:
     out = (_GAIT_JUMP_ID if jumps else _GAIT_ID)[labels]
     right = (features['left_ahead'] < 0.0).astype(np.int64)
     shortest = _frames(THRESHOLDS['min_segment_s'])
-    for start, end in zip(*_segments(labels)):
+    for start, end in zip(*segment_bounds(labels)):
         if KINEMATIC_LABELS[labels[start]] in GAITS:   # the left foot's id, + 1 for the right
             out[start:end] += merge_short_segments(right[start:end], shortest)
     if jumps:

@@ -8,9 +8,14 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from symlabel_ros import mocap
+from symlabel_ros import dataset
+from symlabel_ros.labels.kinematic import kinematic_features, segment_bounds, THRESHOLDS
 from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES
+from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
+
+
+_ANKLES = [JOINT_INDEX['r_ankle'], JOINT_INDEX['l_ankle']]
 
 
 def label_shares(sequences, scheme: Optional[LabelScheme] = None
@@ -42,18 +47,67 @@ def label_report(sequences, scheme: Optional[LabelScheme] = None,
 
 def load_by_folder(root, split: str) -> list:
     """
-    Load a CMU split as 50 Hz ``Sequence50`` whose action is the folder name.
+    Load a CMU split as training does, with each sequence's action its folder's name.
 
-    Unlike ``dataset.load_cmu`` this keeps ``walking_extra`` apart from ``walking``.
+    Unlike ``dataset.load_cmu``'s default this keeps ``walking_extra`` apart from
+    ``walking``; files are split at capture glitches as training splits them, so the
+    shares are those of the labels training learns from.
     """
-    from symlabel_ros import dataset
-    tree = mocap.cmu_tree(root)
-    out = []
-    for path in dataset.list_files(root, split):
-        clip = mocap.load_expmap(path, tree, path.parent.name)
-        out.append(dataset.Sequence50(dataset.clip_to_50hz(clip), path.stem,
-                                      path.parent.name))
-    return out
+    return dataset.load_cmu(root, split, by_folder=True)
+
+
+def label_id(scheme: LabelScheme, label: str) -> int:
+    """Return the id of a label name, or raise ValueError naming the scheme's labels."""
+    if label not in scheme.label_names:
+        raise ValueError(f'{scheme.name} has no label {label!r}; its labels: '
+                         + '; '.join(scheme.label_names))  # '; ': gait labels hold commas
+    return scheme.label_names.index(label)
+
+
+def segment_stats(sequences, scheme: LabelScheme, label: str) -> Dict[str, np.ndarray]:
+    """
+    Per action, how each segment of one label moves: rows [segments, 4].
+
+    The columns: its length in s, how far the hip travels (net, horizontally, m), the
+    path of the foot that moves more (m), and its frames with neither ankle within the
+    flight height of the floor (unsupported: a flight, or a capture fault when it lasts
+    longer than a jump's).
+    """
+    wanted = label_id(scheme, label)
+    rows: Dict[str, list] = {}
+    for seq in sequences:
+        ids = scheme.label_sequence(seq)
+        features = kinematic_features(seq.joints)
+        low = np.minimum(features['ankle_height_r'], features['ankle_height_l'])
+        unsupported = low > THRESHOLDS['flight_height']
+        feet = seq.joints[:, _ANKLES, :2]
+        for start, end in zip(*segment_bounds(ids)):
+            if ids[start] != wanted:
+                continue
+            hip = features['hip_xy'][end - 1] - features['hip_xy'][start]
+            foot = np.linalg.norm(np.diff(feet[start:end], axis=0), axis=-1).sum(axis=0)
+            rows.setdefault(seq.action, []).append(
+                [(end - start) / dataset.RATE_HZ, np.linalg.norm(hip), foot.max(),
+                 unsupported[start:end].sum()])
+    return {action: np.array(rows[action], dtype=float) for action in sorted(rows)}
+
+
+def segment_audit(sequences, scheme: LabelScheme, label: str) -> str:
+    """
+    Make a Markdown table of ``segment_stats``: per action, totals and medians.
+
+    Tells a rule that reads what it should (steps: the feet move, the hip little) from
+    one reading capture faults or other motion.
+    """
+    rows = []
+    for action, stats in segment_stats(sequences, scheme, label).items():
+        seconds, hip, foot, unsupported = stats.T
+        rows.append([action, len(stats), f'{seconds.sum():.1f}', f'{np.median(seconds):.2f}',
+                     f'{np.median(hip):.2f}', f'{np.median(foot):.2f}',
+                     f'{unsupported.sum() / dataset.RATE_HZ:.2f}'])
+    header = ['action', 'segments', 'seconds', 'median s', 'median hip travel m',
+              'median foot path m', 'unsupported s']
+    return '\n'.join(markdown_table(header, rows, 'lrrrrrr'))
 
 
 def overall_shares(sequences, scheme: LabelScheme) -> np.ndarray:
@@ -89,11 +143,22 @@ def main(argv=None) -> int:
                         'k-means clusters a training run fitted)')
     parser.add_argument('--min-share', type=float, default=0.01,
                         help='leave out labels below this share (default 0.01)')
+    parser.add_argument('--segments', metavar='LABEL',
+                        help='also audit this label: per action, how its segments move '
+                        '(hip and foot travel, frames with no foot on the floor)')
     args = parser.parse_args(argv)
     scheme = model_scheme(args.model) if args.model else LabelScheme.create(args.scheme)
+    if args.segments:
+        try:
+            label_id(scheme, args.segments)
+        except ValueError as error:
+            parser.error(f'--segments: {error}')
     sequences = load_by_folder(args.data, args.split)
     print(f'{scheme.name} labels, CMU {args.split} split (50 Hz frames)')
     print(label_report(sequences, scheme, min_share=args.min_share))
     common = common_labels(sequences, scheme)
     print(f'{len(common)} labels cover at least 5 % of the frames each: {"; ".join(common)}')
+    if args.segments:
+        print(f'\n{args.segments!r} segments, CMU {args.split} split')
+        print(segment_audit(sequences, scheme, args.segments))
     return 0
