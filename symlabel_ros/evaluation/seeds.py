@@ -60,10 +60,14 @@ def errors(reports: Sequence[dict], method: str, frame: str) -> np.ndarray:
     return np.array([r['methods'][method][frame] for r in reports])
 
 
+def gain_pct(model: np.ndarray, ablation: np.ndarray) -> np.ndarray:
+    """Percent of the ablation's error the labels save (positive: labels ahead)."""
+    return 100.0 * (ablation - model) / np.maximum(ablation, 1e-9)
+
+
 def gains(reports: Sequence[dict], frame: str) -> np.ndarray:
     """Percent of the ablation's error the labels save, [seeds, horizons]."""
-    model, ablation = (errors(reports, m, frame) for m in (MODEL_METHOD, ABLATION_METHOD))
-    return 100.0 * (ablation - model) / ablation
+    return gain_pct(*(errors(reports, m, frame) for m in (MODEL_METHOD, ABLATION_METHOD)))
 
 
 def verdict(seed_gains: np.ndarray, run: str = 'seed') -> str:
@@ -160,7 +164,7 @@ def robust_table(paths: Sequence[Path]) -> List[str]:
         for frame, title in FRAMES:
             model, ablation = (np.array([ms[m][frame][-1] for ms in methods])
                                for m in (MODEL_METHOD, ABLATION_METHOD))
-            gain = 100.0 * (ablation - model) / np.maximum(ablation, 1e-9)
+            gain = gain_pct(model, ablation)
             rows.append([change, title, f'{model.mean():.1f}', f'{ablation.mean():.1f}',
                          f'{gain.mean():+.1f} ({gain.min():+.1f} to {gain.max():+.1f})',
                          verdict(np.round(gain, 1), 'run')])
