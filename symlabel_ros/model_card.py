@@ -48,6 +48,15 @@ def _label_feeding(share: float) -> str:
             'feeds the ground truth only; its own labels are what f_G gets at inference).')
 
 
+def _label_dropout(cfg: dict, before: str, after: str) -> str:
+    """Say in how many windows f_G's labels were blanked (``label_dropout``)."""
+    share = cfg.get('label_dropout', 0.0)
+    if not share:
+        return ''
+    return (f"{before}f_G's labels blanked (a uniform distribution) in {share:.0%} of "
+            f'windows{after}')
+
+
 def _weight_average(decay: float) -> str:
     if not decay:
         return ''
@@ -74,7 +83,7 @@ def _schedule(info: dict, predictor: Predictor) -> str:
         f'{cfg["sgd_lr"]} (momentum 0.9) for {cfg["sgd_epochs"]} epochs; '
         f'{cfg["steps_per_epoch"]} steps of batch {cfg["batch_size"]} per epoch; '
         + _label_feeding(cfg.get('predicted_label_share', 0.0))
-        + _weight_average(cfg.get('weight_average_decay', 0.0)),
+        + _label_dropout(cfg, ' ', '.') + _weight_average(cfg.get('weight_average_decay', 0.0)),
         f'- Augmentation: speeds {cfg["speeds"]}, mirroring {cfg["mirror"]}, yaw jitter '
         f'+-{cfg["yaw_jitter_deg"]} deg, share of windows from a random heading '
         f'{cfg.get("any_heading_share", 0.0)}, action balance '
@@ -101,7 +110,8 @@ def _stage(stage: dict) -> str:
         how = ("f_G fed the network's own labels (f_L, then f_F"
                + ('; their distributions, not one-hot' if cfg.get('soft_labels') else '')
                + ') in ' + ('every window' if share >= 1.0 else
-                            f'{share:.0%} of windows, the ground truth in the others'))
+                            f'{share:.0%} of windows, the ground truth in the others')
+               + _label_dropout(cfg, '; ', ''))
     else:
         what = f'f_F alone trained again on the {data} (f_L, e_L, e_P and f_G frozen)'
         how = _forecaster_training(cfg)

@@ -78,6 +78,10 @@ class TrainConfig:
     # f_G fed the network's labels as distributions (NetConfig.soft_labels); the stage
     # pose_generator sets it on the model file it trains, the other stages keep the file's.
     soft_labels: bool = False
+    # Share of windows whose f_G is fed no information in its labels: a uniform
+    # distribution over the labels on every frame (past and future), so that it learns
+    # to carry the pose from the poses too and cannot lean on the labels alone.
+    label_dropout: float = 0.0
     # Bodies and trackers CMU does not hold (augment.augment_windows): an overall scale,
     # each bone scaled by up to +-bone_scale, hip / shoulder / spine / head points moved
     # (standard deviation joint_offset_m), a tilt of up to tilt_max_deg; tracker noise
@@ -230,17 +234,24 @@ def generator_labels(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.T
     Return f_G's label inputs [B, T, L]: ground truth one-hot, or the network's own.
 
     A ``predicted_label_share`` of windows gets the labels of f_L and f_F as inference
-    feeds them (``SymLabelNet.label_inputs``), the others the ground truth.
+    feeds them (``SymLabelNet.label_inputs``), the others the ground truth; then a
+    ``label_dropout`` share of windows gets a uniform distribution instead.
     """
-    truth = net.onehot(ids)
-    if cfg.predicted_label_share <= 0.0 or not net.cfg.use_labels:
-        return truth
-    with torch.no_grad():
-        observed = net.labeler(inputs)
-        future = net.forecaster.forecast(inputs, net.onehot(observed.argmax(-1)), cfg.future)
-        predicted = net.label_inputs(torch.cat([observed, future], 1))
-    chosen = torch.rand(len(ids), 1) < cfg.predicted_label_share
-    return torch.where(chosen[..., None], predicted, truth)
+    fed = net.onehot(ids)
+    if not net.cfg.use_labels:
+        return fed
+    if cfg.predicted_label_share > 0.0:
+        with torch.no_grad():
+            observed = net.labeler(inputs)
+            future = net.forecaster.forecast(inputs, net.onehot(observed.argmax(-1)),
+                                             cfg.future)
+            predicted = net.label_inputs(torch.cat([observed, future], 1))
+        chosen = torch.rand(len(ids), 1) < cfg.predicted_label_share
+        fed = torch.where(chosen[..., None], predicted, fed)
+    if cfg.label_dropout > 0.0:
+        dropped = torch.rand(len(ids), 1, 1) < cfg.label_dropout
+        fed = torch.where(dropped, torch.full_like(fed, 1.0 / fed.shape[-1]), fed)
+    return fed
 
 
 def forecaster_loss(net: SymLabelNet, inputs, ids, cfg: TrainConfig) -> torch.Tensor:

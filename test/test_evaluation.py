@@ -417,5 +417,9 @@ def test_a_sweep_is_one_row_per_setting_over_its_runs(tmp_path, capsys):
     verdict = next(line for line in table if line.startswith('World frame at 1000 ms (test)'))
     assert 'best k = 4, 210.0 (200.0-220.0) mm' in verdict
     assert verdict.endswith('behind on every run: k = 8, k = 16.')
+    # Then the verdicts on validation, where a sweep is chosen: one run of k = 4 there.
+    assert next(line for line in table if line.startswith(
+        'World frame at 1000 ms (validation)')).startswith(
+        'World frame at 1000 ms (validation): best k = 4, 100.0 (100.0-100.0) mm')
     with pytest.raises(SystemExit):       # a run whose name does not say its setting
         seeds.main(['--sweep', bundled])

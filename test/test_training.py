@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros import dataset, labels, skeleton, training
+from symlabel_ros import dataset, labels, model_card, skeleton, training
 from symlabel_ros.model.network import SymLabelNet
 from symlabel_ros.predictor import Predictor
 
@@ -180,6 +180,14 @@ def test_generator_labels_are_the_truth_or_the_networks_own(cmu_root):
     soft = training.generator_labels(net, inputs, ids, cfg)
     torch.testing.assert_close(soft, torch.cat([observed, future], 1).softmax(-1))
     assert torch.equal(soft.argmax(-1), own.argmax(-1)) and soft.max() < 1.0
+    # Label dropout: some windows' labels say nothing (uniform on every frame), the
+    # others are as without it.
+    cfg.label_dropout = 0.5
+    dropped = training.generator_labels(net, inputs, ids, cfg)
+    uniform = torch.full_like(soft[0], 1.0 / scheme.num_labels)
+    blank = [torch.equal(dropped[i], uniform) for i in range(len(ids))]
+    assert 0 < sum(blank) < len(ids)
+    assert all(torch.allclose(dropped[i], soft[i]) for i in range(len(ids)) if not blank[i])
 
 
 def test_label_forecaster_stage_trains_f_F_alone_on_a_model_file(cmu_root, tmp_path, capsys):
@@ -224,7 +232,8 @@ def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_pat
     stage = training.TrainConfig(**TINY, data=str(cmu_root), stage='pose_generator',
                                  init=str(base), adam_epochs=1, sgd_epochs=0,
                                  steps_per_epoch=2, adam_lr=1e-2, predicted_label_share=1.0,
-                                 soft_labels=soft_labels, output=str(tmp_path / 'f_G.pt'),
+                                 soft_labels=soft_labels, label_dropout=0.5 * use_labels,
+                                 output=str(tmp_path / 'f_G.pt'),
                                  checkpoint=str(tmp_path / 'f_G_ck.pt'))
     training.train(stage)
     assert 'stage pose_generator from' in capsys.readouterr().out
@@ -238,6 +247,9 @@ def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_pat
     (record,) = after.training_info['stages']
     assert record['stage'] == 'pose_generator' and set(record['history'][0]) >= {'pose'}
     assert 'f_F' not in record['history'][0]   # f_L and f_F are not trained, nor scored
+    card = model_card._schedule(after.training_info, after)
+    blanked = "f_G's labels blanked (a uniform distribution) in 50% of windows"
+    assert (blanked in card) == use_labels
     # The stage refuses a file that went through it, as the f_F stage does.
     again = training.TrainConfig(**{**vars(stage), 'init': str(tmp_path / 'f_G.pt')})
     with pytest.raises(SystemExit, match='already went through stage pose_generator'):

@@ -293,7 +293,10 @@ def main(argv=None) -> int:
         elif args.sweep:
             values = sweep_values(group_by_setting(args.runs, args.named),
                                   args.method or MODEL_METHOD)
-            lines = sweep_table(values) + [''] + sweep_verdicts(values)
+            splits = sorted({key[0] for row in values.values() for key in row},
+                            key=lambda split: split != 'test')
+            lines = sweep_table(values) + [''] + [
+                line for split in splits for line in sweep_verdicts(values, split)]
             text = '\n'.join(lines) + '\n'
         else:
             runs = read_runs(args.runs, [args.method] if args.method else
