@@ -367,6 +367,33 @@ def test_labels_against_ablation_under_each_robust_change(tmp_path, capsys):
     assert 'robust' in capsys.readouterr().err
 
 
+def test_a_verdict_weighted_by_windows_is_not_one_weighted_by_actions(tmp_path, capsys):
+    """--by-window: an action of one window no longer weighs as much as one of three."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval.json')
+                      .read_text())
+
+    def scores(few, many):
+        per_action = {'few': {'world': [few] * 6, 'local': [few] * 6},
+                      'many': {'world': [many] * 6, 'local': [many] * 6}}
+        return {'world': [(few + many) / 2] * 6, 'local': [(few + many) / 2] * 6,
+                'per_action': per_action, 'labels': base['methods']['symlabel']['labels']}
+    run = dict(base, windows_per_action={'few': 1, 'many': 3},
+               methods={'symlabel': scores(100.0, 200.0),
+                        'symlabel_no_labels': scores(300.0, 100.0)})
+    path = tmp_path / 'seed0.json'
+    path.write_text(json.dumps(run))
+
+    def world_1s(*flags):
+        assert seeds.main([str(path), *flags]) == 0
+        return next(line for line in capsys.readouterr().out.splitlines()
+                    if line.startswith('| 1000 ms (strided, 1 seeds) | World frame |'))
+    assert '| 150.0 | 200.0 | +25.0 | labels ahead' in world_1s()   # over actions
+    assert '| 175.0 | 150.0 | -16.7 | ablation ahead' in world_1s('--by-window')
+    with pytest.raises(SystemExit):
+        seeds.main(['--robust', '--by-window', str(path)])
+
+
 def test_one_method_over_seeds(tmp_path, capsys):
     """The warm-up sweep's seeds: one model per run, its mean and range over them."""
     from symlabel_ros.evaluation import seeds

@@ -17,6 +17,10 @@ file names start with (``w12_seed1_strided.json``: w = 12): one row per setting,
 method's mean (range) over its runs at the claim horizons of every split and protocol.
 With ``--robust`` the runs are robust-protocol reports (draws of its random changes, or
 seeds): labels against no labels at 1 s under each change, mean gain, range and verdict.
+
+A report's errors are the mean over its actions of the per-action means, so an action of
+a few windows weighs as much as one of hundreds; ``--by-window`` weights each action by its
+windows instead (the mean over windows), to show how much a verdict rests on small actions.
 """
 
 import argparse
@@ -35,12 +39,29 @@ FRAMES = (('world', 'World frame'), ('local', 'Pelvis-relative'))
 CLAIM_HORIZONS_MS = {'strided': (560, 1000), 'long': (2000, 4000)}
 
 
-def read_runs(paths: Sequence[Path], methods: Sequence[str] = (MODEL_METHOD, ABLATION_METHOD)
-              ) -> Dict[str, List[dict]]:
-    """Read one report per seed, grouped by protocol; refuse a report without the methods."""
+def weighted_by_window(report: dict) -> dict:
+    """Replace each method's errors by the mean over windows of its per-action errors."""
+    counts = report['windows_per_action']
+    total = sum(counts.values())
+    for scores in report['methods'].values():
+        for frame, _ in FRAMES:
+            scores[frame] = list(sum(np.asarray(scores['per_action'][action][frame]) * n
+                                     for action, n in counts.items()) / total)
+    return report
+
+
+def read_runs(paths: Sequence[Path], methods: Sequence[str] = (MODEL_METHOD, ABLATION_METHOD),
+              by_window: bool = False) -> Dict[str, List[dict]]:
+    """
+    Read one report per seed, grouped by protocol; refuse a report without the methods.
+
+    ``by_window``: errors weighted by each action's windows (``weighted_by_window``).
+    """
     runs: Dict[str, List[dict]] = {}
     for path in paths:
         report = json.loads(Path(path).read_text())
+        if by_window:
+            report = weighted_by_window(report)
         missing = [m for m in methods if m not in report['methods']]
         if missing:
             both = ' (--methods symlabel,symlabel_no_labels --ablation FILE)' \
@@ -215,13 +236,13 @@ def group_by_setting(paths: Sequence[Path], named: Sequence[Sequence[str]] = ()
     return dict(sorted(groups.items(), key=lambda item: int(item[0].split(' = ')[1])))
 
 
-def sweep_values(groups: Dict[str, Sequence[Path]], method: str
+def sweep_values(groups: Dict[str, Sequence[Path]], method: str, by_window: bool = False
                  ) -> Dict[str, Dict[tuple, np.ndarray]]:
     """Per setting: the method's errors over its runs, by (split, protocol, ms, frame)."""
     values: Dict[str, Dict[tuple, np.ndarray]] = {}
     for setting, paths in groups.items():
         values[setting] = {}
-        for protocol, reports in read_runs(paths, [method]).items():
+        for protocol, reports in read_runs(paths, [method], by_window).items():
             for split in sorted({r.get('split', '') for r in reports}):
                 chosen = [r for r in reports if r.get('split', '') == split]
                 horizons = chosen[0]['horizons_ms']
@@ -285,14 +306,19 @@ def main(argv=None) -> int:
     parser.add_argument('--robust', action='store_true',
                         help='runs of the robust protocol (draws or seeds): labels against '
                              'no labels at 1 s under each change')
+    parser.add_argument('--by-window', action='store_true',
+                        help='errors as the mean over windows, not over actions (not with '
+                             '--robust)')
     parser.add_argument('--markdown', type=Path, help='write the tables here too')
     args = parser.parse_args(argv)
+    if args.robust and args.by_window:
+        parser.error('--by-window is for strided and long reports, not --robust')
     try:
         if args.robust:
             text = '\n'.join(robust_table(args.runs)) + '\n'
         elif args.sweep:
             values = sweep_values(group_by_setting(args.runs, args.named),
-                                  args.method or MODEL_METHOD)
+                                  args.method or MODEL_METHOD, args.by_window)
             splits = sorted({key[0] for row in values.values() for key in row},
                             key=lambda split: split != 'test')
             lines = sweep_table(values) + [''] + [
@@ -300,7 +326,7 @@ def main(argv=None) -> int:
             text = '\n'.join(lines) + '\n'
         else:
             runs = read_runs(args.runs, [args.method] if args.method else
-                             (MODEL_METHOD, ABLATION_METHOD))
+                             (MODEL_METHOD, ABLATION_METHOD), args.by_window)
             text = spread_report(runs, args.method) if args.method else report(runs)
     except (OSError, ValueError, KeyError) as error:
         parser.error(str(error))
