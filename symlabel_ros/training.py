@@ -80,7 +80,8 @@ class TrainConfig:
     soft_labels: bool = False
     # Share of windows whose f_G is fed no information in its labels: a uniform
     # distribution over the labels on every frame (past and future), so that it learns
-    # to carry the pose from the poses too and cannot lean on the labels alone.
+    # to carry the pose from the poses too and cannot lean on the labels alone (tried in
+    # the pose_generator stage, not kept: README, the pose generator).
     label_dropout: float = 0.0
     # Bodies and trackers CMU does not hold (augment.augment_windows): an overall scale,
     # each bone scaled by up to +-bone_scale, hip / shoulder / spine / head points moved
