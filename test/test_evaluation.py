@@ -365,6 +365,9 @@ def test_labels_against_ablation_under_each_robust_change(tmp_path, capsys):
         seeds.main(['--robust', str(Path(__file__).resolve().parents[1] / 'results'
                                     / 'eval.json')])
     assert 'robust' in capsys.readouterr().err
+    with pytest.raises(SystemExit):   # nor a robust report a strided one
+        seeds.main([str(paths[0])])
+    assert 'is no strided or long report' in capsys.readouterr().err
 
 
 def test_a_verdict_weighted_by_windows_is_not_one_weighted_by_actions(tmp_path, capsys):
@@ -392,6 +395,11 @@ def test_a_verdict_weighted_by_windows_is_not_one_weighted_by_actions(tmp_path, 
     assert '| 175.0 | 150.0 | -16.7 | ablation ahead' in world_1s('--by-window')
     with pytest.raises(SystemExit):
         seeds.main(['--robust', '--by-window', str(path)])
+    del run['methods']['symlabel']['per_action']   # a report without per-action errors
+    path.write_text(json.dumps(run))
+    with pytest.raises(SystemExit):
+        seeds.main([str(path), '--by-window'])
+    assert 'needs the per-action errors' in capsys.readouterr().err
 
 
 def test_one_method_over_seeds(tmp_path, capsys):

@@ -39,15 +39,16 @@ FRAMES = (('world', 'World frame'), ('local', 'Pelvis-relative'))
 CLAIM_HORIZONS_MS = {'strided': (560, 1000), 'long': (2000, 4000)}
 
 
-def weighted_by_window(report: dict) -> dict:
-    """Replace each method's errors by the mean over windows of its per-action errors."""
-    counts = report['windows_per_action']
+def weight_by_window(report: dict) -> None:
+    """Replace each method's errors, in place, by the mean over windows of its per-action ones."""
+    counts = report.get('windows_per_action')
+    if not counts or any('per_action' not in m for m in report['methods'].values()):
+        raise ValueError('--by-window needs the per-action errors of a strided or long report')
     total = sum(counts.values())
     for scores in report['methods'].values():
         for frame, _ in FRAMES:
             scores[frame] = list(sum(np.asarray(scores['per_action'][action][frame]) * n
                                      for action, n in counts.items()) / total)
-    return report
 
 
 def read_runs(paths: Sequence[Path], methods: Sequence[str] = (MODEL_METHOD, ABLATION_METHOD),
@@ -55,13 +56,15 @@ def read_runs(paths: Sequence[Path], methods: Sequence[str] = (MODEL_METHOD, ABL
     """
     Read one report per seed, grouped by protocol; refuse a report without the methods.
 
-    ``by_window``: errors weighted by each action's windows (``weighted_by_window``).
+    ``by_window``: errors weighted by each action's windows (``weight_by_window``).
     """
     runs: Dict[str, List[dict]] = {}
     for path in paths:
         report = json.loads(Path(path).read_text())
+        if 'methods' not in report:
+            raise ValueError(f'{path} is no strided or long report (robust ones: --robust)')
         if by_window:
-            report = weighted_by_window(report)
+            weight_by_window(report)
         missing = [m for m in methods if m not in report['methods']]
         if missing:
             both = ' (--methods symlabel,symlabel_no_labels --ablation FILE)' \
