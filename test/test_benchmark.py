@@ -16,7 +16,8 @@ from domains import domain
 import float32
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
+from visualization_msgs.msg import MarkerArray
 
 from symlabel_ros.bench import cli, compare, motion, report
 from symlabel_ros.ros import messages
@@ -96,7 +97,11 @@ def test_the_input_bytes_are_the_serialised_message():
     header = messages.make_header('depth_camera_link', 0.0)
     header.stamp.sec, header.stamp.nanosec = divmod(stamp, 1_000_000_000)
     wanted = serialize_message(messages.k4a_markers(header, bodies))
-    assert K4aBytes(3).message(stamp, bodies) == wanted
+    # Decoded, not byte for byte: rclpy leaves CDR's alignment padding uninitialised, so
+    # two serialisations of one message may differ there.
+    data = K4aBytes(3).message(stamp, bodies)
+    assert deserialize_message(data, MarkerArray) == deserialize_message(wanted, MarkerArray)
+    assert len(data) == len(wanted)
 
 
 def test_the_cloud_stamp_and_width_are_read_from_its_bytes():
