@@ -458,3 +458,25 @@ def test_a_sweep_is_one_row_per_setting_over_its_runs(tmp_path, capsys):
         'World frame at 1000 ms (validation): best k = 4, 100.0 (100.0-100.0) mm')
     with pytest.raises(SystemExit):       # a run whose name does not say its setting
         seeds.main(['--sweep', bundled])
+
+
+def test_a_sweep_compares_label_schemes_by_name(tmp_path, capsys):
+    """gait_seedS_... beside kK_seedS_...: the schemes of issue 13 over their seeds."""
+    from symlabel_ros.evaluation import seeds
+    base = json.loads((Path(__file__).resolve().parents[1] / 'results' / 'eval.json')
+                      .read_text())
+    paths = []
+    for name, world in (('gait_seed0_validation.json', 200.0),
+                        ('gait_seed1_validation.json', 210.0),
+                        ('k4_seed0_validation.json', 230.0)):
+        report = dict(base, split='validation', methods={'symlabel': dict(
+            base['methods']['symlabel'], world=[world] * 6, local=[90.0] * 6)})
+        paths.append(tmp_path / name)
+        paths[-1].write_text(json.dumps(report))
+    assert seeds.main(['--sweep', *map(str, paths)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split('|')[1].strip() for line in out if line.startswith('| k = ')
+            or line.startswith('| gait')] == ['k = 4', 'gait']
+    assert next(line for line in out if line.startswith(
+        'World frame at 1000 ms (validation)')).startswith(
+        'World frame at 1000 ms (validation): best gait, 205.0 (200.0-210.0) mm')

@@ -356,6 +356,15 @@ def test_cluster_state_round_trip(tmp_path):
         lb.ClusterLabeler(3).predict(train[0])
 
 
+def test_clusters_are_named_by_the_rule_label_they_hold():
+    standing, sitting = _motion([STAND, STAND], [3.0]), _motion([SIT, SIT], [3.0])
+    scheme = lb.LabelScheme.create('clusters', [standing, sitting], k=2)
+    ids = [scheme.label(standing)[0], scheme.label(sitting)[0]]
+    assert ids[0] != ids[1]
+    assert scheme.label_names[ids[0]] == f'cluster {ids[0]}: standing'
+    assert scheme.label_names[ids[1]] == f'cluster {ids[1]}: sitting'
+
+
 def _seq(action, frames=5, labels=None):
     return Sequence50(np.zeros((frames, 17, 3)), f'{action}_1', action, labels)
 

@@ -12,8 +12,9 @@ within the spread between seeds. It also prints the label forecaster's scores pe
 
 ``--method NAME`` instead prints one method's errors over the runs (mean, range and each
 run), for runs that trained one model each, such as the warm-up sweep's seeds. With
-``--sweep`` the runs are a sweep's (warm-up w, clusters k), grouped by the setting their
-file names start with (``w12_seed1_strided.json``: w = 12): one row per setting, the
+``--sweep`` the runs are a sweep's (warm-up w, clusters k, label schemes), grouped by the
+setting their file names start with (``w12_seed1_strided.json``: w = 12;
+``gait_seed1_validation.json``: gait): one row per setting, the
 method's mean (range) over its runs at the claim horizons of every split and protocol.
 With ``--robust`` the runs are robust-protocol reports (draws of its random changes, or
 seeds): labels against no labels at 1 s under each change, mean gain, range and verdict.
@@ -216,17 +217,33 @@ def spread_report(runs: Dict[str, List[dict]], method: str) -> str:
 
 
 def setting_of(path: Path) -> str:
-    """Return the sweep setting a run's file name starts with: ``k8_seed1.json``: k = 8."""
-    match = re.match(r'([a-z]+)(\d+)', Path(path).name)
-    if not match:
-        raise ValueError(f"{path}: a sweep run's name starts with its setting (w12_..., k8_...)")
-    return f'{match.group(1)} = {match.group(2)}'
+    """
+    Return the sweep setting a run's file name starts with.
+
+    ``k8_seed1.json``: k = 8; a name before ``_seed`` (``gait_seed1.json``: gait), a
+    label scheme compared beside the k of its clusters.
+    """
+    name = Path(path).name
+    numbered = re.match(r'([a-z]+)(\d+)', name)
+    if numbered:
+        return f'{numbered.group(1)} = {numbered.group(2)}'
+    named = re.match(r'([a-z][a-z_]*?)_seed\d', name) or re.fullmatch(r'([a-z][a-z_]*)', name)
+    if not named:
+        raise ValueError(f"{path}: a sweep run's name starts with its setting (w12_..., "
+                         'k8_..., gait_seed1...)')
+    return named.group(1)
+
+
+def _setting_order(setting: str):
+    """Numbered settings (k = 4, w = 12) by their number, then named ones by name."""
+    number = setting.split(' = ')
+    return (0, int(number[1]), '') if len(number) == 2 else (1, 0, setting)
 
 
 def group_by_setting(paths: Sequence[Path], named: Sequence[Sequence[str]] = ()
                      ) -> Dict[str, List[Path]]:
     """
-    Group sweep runs by their setting, in the order of the setting's number.
+    Group sweep runs by their setting, numbered settings in the order of their number.
 
     ``named`` adds runs whose names do not say it, as (setting, file, ...) lists: the
     bundled model's reports, e.g. ('w24', 'results/eval.json').
@@ -236,7 +253,7 @@ def group_by_setting(paths: Sequence[Path], named: Sequence[Sequence[str]] = ()
         groups.setdefault(setting_of(path), []).append(Path(path))
     for setting, *more in named:
         groups.setdefault(setting_of(setting), []).extend(Path(p) for p in more)
-    return dict(sorted(groups.items(), key=lambda item: int(item[0].split(' = ')[1])))
+    return dict(sorted(groups.items(), key=lambda item: _setting_order(item[0])))
 
 
 def sweep_values(groups: Dict[str, Sequence[Path]], method: str, by_window: bool = False
@@ -302,7 +319,8 @@ def main(argv=None) -> int:
                         'against the ablation (e.g. symlabel)')
     parser.add_argument('--sweep', action='store_true',
                         help='runs of a sweep, grouped by the setting their names start with '
-                             '(w0_..., k8_...): one row per setting (--method, default symlabel)')
+                             '(w0_..., k8_..., gait_seed1_...): one row per setting '
+                             '(--method, default symlabel)')
     parser.add_argument('--named', nargs='+', action='append', default=[],
                         metavar=('SETTING', 'RUN'),
                         help='with --sweep: runs of SETTING (e.g. w24) whose names do not say it')

@@ -21,6 +21,23 @@ _RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABEL
 RULE_SCHEMES = tuple(_RULES)
 
 
+def cluster_names(labeler: ClusterLabeler, joints: Sequence[np.ndarray]) -> Tuple[str, ...]:
+    """
+    Name each cluster by the gait label most of its frames in ``joints`` carry.
+
+    ``cluster 2: walking, left foot ahead``: k-means labels have no meaning of their own,
+    and ``~/labels`` and the bag report show the names. A cluster no frame falls into
+    keeps its bare name.
+    """
+    ids = np.concatenate([labeler.predict(j) for j in joints])
+    rules = np.concatenate([gait_labels(j) for j in joints])
+    names = []
+    for cluster, bare in enumerate(labeler.label_names):
+        held = np.bincount(rules[ids == cluster], minlength=len(GAIT_LABELS))
+        names.append(f'{bare}: {GAIT_LABELS[held.argmax()]}' if held.any() else bare)
+    return tuple(names)
+
+
 @dataclass
 class LabelScheme:
     """
@@ -64,7 +81,7 @@ class LabelScheme:
             if not joints:
                 raise ValueError('the clusters scheme needs training sequences to fit')
             labeler = ClusterLabeler(k, seed=seed).fit(joints)
-            return cls(name, labeler.label_names, labeler)
+            return cls(name, cluster_names(labeler, joints), labeler)
         if name == 'actions':
             if vocabulary is None:
                 vocabulary = sorted({s.action for s in sequences})
