@@ -361,6 +361,14 @@ def test_labels_against_ablation_under_each_robust_change(tmp_path, capsys):
     assert '+10.0 (+10.0 to +10.0) | labels ahead on every run' in none
     jitter = next(line for line in lines if line.startswith('| jitter 15 mm (history) | World'))
     assert '| 98.0 | 100.0 | +2.0 (-1.0 to +5.0) | within the run spread |' in jitter
+    # One method over the runs (--method): its mean (range) under each change.
+    assert seeds.main(['--robust', '--method', 'symlabel', *map(str, paths)]) == 0
+    jitter = next(line for line in capsys.readouterr().out.splitlines()
+                  if line.startswith('| jitter 15 mm (history) |'))
+    assert jitter.startswith('| jitter 15 mm (history) | 98.0 (95.0-101.0) |')
+    with pytest.raises(SystemExit):
+        seeds.main(['--robust', '--method', 'symlabel_true_labels', *map(str, paths)])
+    assert 'a report has no symlabel_true_labels' in capsys.readouterr().err
     with pytest.raises(SystemExit):   # a strided report is not a robust one
         seeds.main(['--robust', str(Path(__file__).resolve().parents[1] / 'results'
                                     / 'eval.json')])

@@ -17,7 +17,8 @@ setting their file names start with (``w12_seed1_strided.json``: w = 12;
 ``gait_seed1_validation.json``: gait): one row per setting, the
 method's mean (range) over its runs at the claim horizons of every split and protocol.
 With ``--robust`` the runs are robust-protocol reports (draws of its random changes, or
-seeds): labels against no labels at 1 s under each change, mean gain, range and verdict.
+seeds): labels against no labels at 1 s under each change, mean gain, range and verdict
+(with ``--method``, that method's errors over the runs instead).
 
 A report's errors are the mean over its actions of the per-action means, so an action of
 a few windows weighs as much as one of hundreds; ``--by-window`` weights each action by its
@@ -170,6 +171,34 @@ def report(runs: Dict[str, List[dict]]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def read_robust(paths: Sequence[Path]) -> List[dict]:
+    """Read robust-protocol reports (draws or seeds); refuse any other report."""
+    reports = [json.loads(Path(path).read_text()) for path in paths]
+    if any(r.get('protocol') != 'robust' for r in reports):
+        raise ValueError('--robust takes symlabel_eval --protocol robust reports')
+    return reports
+
+
+def _robust_methods(reports: Sequence[dict], change: str, wanted: Sequence[str]) -> List[dict]:
+    """Each report's methods under ``change``; refuse a report without a wanted one."""
+    methods = [r['changes'][change]['methods'] for r in reports]
+    if any(m not in ms for ms in methods for m in wanted):
+        raise ValueError(f'a report has no {" or ".join(wanted)} under {change!r}')
+    return methods
+
+
+def robust_spread_table(paths: Sequence[Path], method: str) -> List[str]:
+    """One method at 1 s under each change of robust reports: mean (range) over the runs."""
+    reports = read_robust(paths)
+    rows = []
+    for change in reports[0]['changes']:
+        methods = _robust_methods(reports, change, (method,))
+        rows.append([change] + [_mean_range(np.array([ms[method][frame][-1] for ms in methods]))
+                                for frame, _ in FRAMES])
+    return markdown_table(['change', f'{method} world at 1 s: mean (range) mm',
+                           f'{method} pelvis-relative at 1 s: mean (range) mm'], rows, 'lrr')
+
+
 def robust_table(paths: Sequence[Path]) -> List[str]:
     """
     Labels against no labels at 1 s under each change of robust reports (draws or seeds).
@@ -177,15 +206,10 @@ def robust_table(paths: Sequence[Path]) -> List[str]:
     Per change and frame: both errors' means over the runs, the labels' mean gain % with
     its range, and whether every run agrees on its sign.
     """
-    reports = [json.loads(Path(path).read_text()) for path in paths]
-    if any(r.get('protocol') != 'robust' for r in reports):
-        raise ValueError('--robust takes symlabel_eval --protocol robust reports')
+    reports = read_robust(paths)
     rows = []
     for change in reports[0]['changes']:
-        methods = [r['changes'][change]['methods'] for r in reports]
-        if any(m not in ms for ms in methods for m in (MODEL_METHOD, ABLATION_METHOD)):
-            raise ValueError(f'a report has no {MODEL_METHOD} or {ABLATION_METHOD} '
-                             f'under {change!r}')
+        methods = _robust_methods(reports, change, (MODEL_METHOD, ABLATION_METHOD))
         for frame, title in FRAMES:
             model, ablation = (np.array([ms[m][frame][-1] for ms in methods])
                                for m in (MODEL_METHOD, ABLATION_METHOD))
@@ -326,7 +350,8 @@ def main(argv=None) -> int:
                         help='with --sweep: runs of SETTING (e.g. w24) whose names do not say it')
     parser.add_argument('--robust', action='store_true',
                         help='runs of the robust protocol (draws or seeds): labels against '
-                             'no labels at 1 s under each change')
+                             'no labels at 1 s under each change (--method: one method '
+                             'over the runs)')
     parser.add_argument('--by-window', action='store_true',
                         help='errors as the mean over windows, not over actions (not with '
                              '--robust)')
@@ -336,7 +361,9 @@ def main(argv=None) -> int:
         parser.error('--by-window is for strided and long reports, not --robust')
     try:
         if args.robust:
-            text = '\n'.join(robust_table(args.runs)) + '\n'
+            table = (robust_spread_table(args.runs, args.method) if args.method
+                     else robust_table(args.runs))
+            text = '\n'.join(table) + '\n'
         elif args.sweep:
             values = sweep_values(group_by_setting(args.runs, args.named),
                                   args.method or MODEL_METHOD, args.by_window)
