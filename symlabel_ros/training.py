@@ -52,6 +52,10 @@ class TrainConfig:
     checkpoint: str = 'checkpoints/last.pt'
     label_scheme: str = 'kinematic'
     clusters: int = 8
+    # The k-means fit's seed (label scheme 'clusters'), apart from ``seed``: every seed of
+    # a comparison is then trained on one set of clusters (k = 8 and 16 find other optima
+    # from other seeds, even with the fit's ten restarts).
+    cluster_seed: int = 0
     use_labels: bool = True
     history: int = 50
     future: int = 50
@@ -428,7 +432,7 @@ def initial_model(cfg: TrainConfig, train_seqs):
     """
     if cfg.stage == EVERY_NETWORK:
         scheme = label_schemes.LabelScheme.create(cfg.label_scheme, train_seqs,
-                                                  k=cfg.clusters, seed=cfg.seed)
+                                                  k=cfg.clusters, seed=cfg.cluster_seed)
         return SymLabelNet(cfg.net_config(len(scheme.label_names))), scheme, None, cfg
     base = Predictor.load(cfg.init, engine='torch')
     if base.history_frames != cfg.history:

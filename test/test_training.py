@@ -89,6 +89,18 @@ def test_train_resume_and_model_file(cmu_root, tmp_path, capsys):
     assert 'resumed from' in capsys.readouterr().out
 
 
+def test_every_training_seed_gets_the_same_clusters(cmu_root):
+    # A seed comparison must compare networks, not label sets: the k-means fit takes
+    # cluster_seed, not the training seed.
+    train = dataset.load_cmu(cmu_root, 'train')[:6]
+    schemes = [training.initial_model(training.TrainConfig(
+        **TINY, label_scheme='clusters', clusters=8, seed=seed), train)[1] for seed in (0, 3)]
+    np.testing.assert_array_equal(*(s.clusters.centres for s in schemes))
+    other = training.initial_model(training.TrainConfig(
+        **TINY, label_scheme='clusters', clusters=8, cluster_seed=3), train)[1]
+    assert not np.array_equal(other.clusters.centres, schemes[0].clusters.centres)
+
+
 def test_training_on_validation_too_keeps_the_last_epoch(cmu_root, tmp_path, capsys,
                                                          monkeypatch):
     validate = training.validate

@@ -46,6 +46,11 @@ def _nearest(x: np.ndarray, centres: np.ndarray) -> np.ndarray:
     return d.argmin(axis=1)
 
 
+def _inertia(x: np.ndarray, centres: np.ndarray) -> float:
+    """Within-cluster sum of squares of ``x`` about its nearest ``centres``."""
+    return float(np.sum((x - centres[_nearest(x, centres)]) ** 2))
+
+
 class ClusterLabeler:
     """
     The paper's unsupervised labels: pose + next ``future`` poses, PCA, k-means.
@@ -53,17 +58,21 @@ class ClusterLabeler:
     Each frame's feature is the pose and its next ``future`` poses (the last pose
     repeated at the end of a sequence) in the frame's own heading-aligned model frame,
     flattened; PCA (eigenvectors of the training features' covariance) keeps ``pca_dims``
-    dimensions; k-means with k-means++ initialisation and a fixed seed clusters them.
+    dimensions; k-means with k-means++ initialisation and a fixed seed clusters them,
+    ``restarts`` times, keeping the fit with the least within-cluster sum of squares: one
+    start lands in a local optimum for some seeds (k = 4 on CMU: one walking cluster
+    instead of the left and the right foot ahead), and the labels would follow the seed.
     ``predict`` gives every frame its nearest centre. Fit it on training data only.
     """
 
     def __init__(self, k: int, pca_dims: int = 32, future: int = 10, seed: int = 0,
-                 iterations: int = 100, max_fit_frames: int = 50000):
-        if k < 1 or pca_dims < 1 or future < 0:
-            raise ValueError('k and pca_dims must be >= 1 and future >= 0')
+                 iterations: int = 100, max_fit_frames: int = 50000, restarts: int = 10):
+        if k < 1 or pca_dims < 1 or future < 0 or restarts < 1:
+            raise ValueError('k, pca_dims and restarts must be >= 1 and future >= 0')
         self.k, self.pca_dims, self.future, self.seed = int(k), int(pca_dims), int(future), \
             int(seed)
         self.iterations, self.max_fit_frames = int(iterations), int(max_fit_frames)
+        self.restarts = int(restarts)
         self.mean: Optional[np.ndarray] = None
         self.components: Optional[np.ndarray] = None
         self.centres: Optional[np.ndarray] = None
@@ -93,6 +102,12 @@ class ClusterLabeler:
         signs = np.sign(vt[np.arange(len(vt)), np.abs(vt).argmax(axis=1)])
         self.components = vt * signs[:, None]
         x = self._project(feats)
+        fits = [self._kmeans(x, rng) for _ in range(self.restarts)]
+        self.centres = min(fits, key=lambda centres: _inertia(x, centres))
+        return self
+
+    def _kmeans(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Lloyd's iterations from a k-means++ start: centres [k, pca_dims]."""
         centres = _kmeans_pp(x, self.k, rng)
         for _ in range(self.iterations):
             assign = _nearest(x, centres)
@@ -101,12 +116,11 @@ class ClusterLabeler:
             counts, sums = onehot.sum(axis=0), onehot.T @ x
             new = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None],
                            centres)
-            if np.allclose(new, centres, atol=1e-10, rtol=0.0):
-                centres = new
-                break
+            converged = np.allclose(new, centres, atol=1e-10, rtol=0.0)
             centres = new
-        self.centres = centres
-        return self
+            if converged:
+                break
+        return centres
 
     def predict(self, joints: np.ndarray) -> np.ndarray:
         """Cluster ids [F] of a sequence [F, 17, 3]: the nearest centre of each frame."""
