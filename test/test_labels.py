@@ -9,7 +9,6 @@ from symlabel_ros import labels as lb
 from symlabel_ros.augment import turn_about_z
 from symlabel_ros.dataset import Sequence50
 from symlabel_ros.labels import clusters, kinematic
-from symlabel_ros.labels.scheme import cluster_names
 from symlabel_ros.skeleton import JOINT_INDEX as J, mirror
 
 NAMES = lb.KINEMATIC_LABELS
@@ -345,29 +344,27 @@ def test_kmeans_is_deterministic_and_predicts_nearest_centre():
     assert a.components.shape == (8, 11 * 51)
 
 
-def _same_partition(a, b) -> float:
-    """Share of frames two cluster id sequences group alike (each id of a to its best b)."""
-    table = np.zeros((a.max() + 1, b.max() + 1))
-    np.add.at(table, (a, b), 1)
-    return table.max(axis=1).sum() / len(a)
-
-
-def test_kmeans_restarts_give_every_seed_the_same_cmu_clusters(cmu_root):
+def test_kmeans_restarts_give_every_seed_the_same_cmu_clusters(cmu_root, capsys):
     # One k-means start with seed 2 lands in a local optimum on the CMU train files (one
     # walking cluster, gesturing split in two): a labels model's clusters followed its
     # training seed. Ten restarts keep the least within-cluster sum of squares.
-    from symlabel_ros.dataset import load_cmu
-    train = [s.joints for s in load_cmu(cmu_root, 'train')]
-    fits = {seed: lb.ClusterLabeler(4, seed=seed).fit(train) for seed in (0, 2)}
-    one_start = lb.ClusterLabeler(4, seed=2, restarts=1).fit(train)
-    ids = {seed: np.concatenate([fit.predict(j) for j in train[::7]])
-           for seed, fit in fits.items()}
-    assert _same_partition(ids[0], ids[2]) > 0.99
-    x = np.concatenate([one_start._project(clusters._cluster_features(j, 10)) for j in train])
-    assert clusters._inertia(x, one_start.centres) > 1.05 * clusters._inertia(x, fits[2].centres)
-    names = cluster_names(fits[2], train)
-    assert any('walking, left foot ahead' in n for n in names)
-    assert any('walking, right foot ahead' in n for n in names)
+    assert lb.main(['--data', str(cmu_root), '--split', 'train', '--fits', '4',
+                    '--seeds', '0', '2']) == 0
+    rows = [line.split(' | ') for line in capsys.readouterr().out.splitlines()[3:]]
+    fits = {(int(r[0].strip('| ')), int(r[1])): (float(r[2]), float(r[3].rstrip(' %')), r[4])
+            for r in rows}
+    assert fits[0, 10][1] == fits[2, 10][1] == 100.0
+    assert fits[2, 10][0] == pytest.approx(fits[0, 10][0], rel=1e-6)
+    assert fits[2, 1][0] > 1.05 * fits[2, 10][0] and fits[2, 1][1] < 90.0
+    assert 'walking, left foot ahead' in fits[2, 10][2]
+    assert 'walking, right foot ahead' in fits[2, 10][2]
+
+
+def test_partition_agreement_ignores_the_numbering():
+    a = np.array([0, 0, 1, 1, 2, 2])
+    assert clusters.partition_agreement(a, np.array([2, 2, 0, 0, 1, 1])) == 1.0
+    assert clusters.partition_agreement(a, np.array([0, 0, 0, 0, 1, 1])) == 1.0
+    assert clusters.partition_agreement(np.array([0, 0, 0, 0, 1, 1]), a) == pytest.approx(4 / 6)
 
 
 def test_cluster_state_round_trip(tmp_path):

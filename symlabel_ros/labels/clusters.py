@@ -51,6 +51,17 @@ def _inertia(x: np.ndarray, centres: np.ndarray) -> float:
     return float(np.sum((x - centres[_nearest(x, centres)]) ** 2))
 
 
+def partition_agreement(a: np.ndarray, b: np.ndarray) -> float:
+    """
+    Share of frames two cluster id sequences group alike, whatever their numbering.
+
+    Each cluster of ``a`` is matched to the cluster of ``b`` most of its frames fall in.
+    """
+    table = np.zeros((a.max() + 1, b.max() + 1))
+    np.add.at(table, (a, b), 1)
+    return float(table.max(axis=1).sum() / len(a))
+
+
 class ClusterLabeler:
     """
     The paper's unsupervised labels: pose + next ``future`` poses, PCA, k-means.
@@ -121,6 +132,11 @@ class ClusterLabeler:
             if converged:
                 break
         return centres
+
+    def inertia(self, sequences: Sequence[np.ndarray]) -> float:
+        """Within-cluster sum of squares per frame of ``sequences`` (the fit's criterion)."""
+        x = np.concatenate([self._project(_cluster_features(s, self.future)) for s in sequences])
+        return _inertia(x, self.centres) / len(x)
 
     def predict(self, joints: np.ndarray) -> np.ndarray:
         """Cluster ids [F] of a sequence [F, 17, 3]: the nearest centre of each frame."""

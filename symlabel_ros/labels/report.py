@@ -4,13 +4,14 @@
 
 import argparse
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from symlabel_ros import dataset
+from symlabel_ros.labels.clusters import ClusterLabeler, partition_agreement
 from symlabel_ros.labels.kinematic import kinematic_features, segment_bounds, THRESHOLDS
-from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES
+from symlabel_ros.labels.scheme import cluster_names, LabelScheme, RULE_SCHEMES
 from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
 
@@ -123,6 +124,29 @@ def common_labels(sequences, scheme: LabelScheme, least: float = 0.05) -> List[s
             for i in np.argsort(-shares, kind='stable') if shares[i] >= least]
 
 
+def fit_audit(sequences, k: int, seeds: Sequence[int] = (0, 1, 2)) -> str:
+    """
+    Make a Markdown table of k-means fits of ``sequences`` from each seed, one start and ten.
+
+    Per fit: its within-cluster sum of squares per frame, the share of frames it groups as
+    the first seed's ten-start fit does, and its clusters' names. Fits that follow the seed
+    make a seed comparison compare label sets, not networks.
+    """
+    joints = [s.joints for s in sequences]
+    rows, reference = [], None
+    for restarts in (10, 1):
+        for seed in seeds:
+            fit = ClusterLabeler(k, seed=seed, restarts=restarts).fit(joints)
+            ids = np.concatenate([fit.predict(j) for j in joints])
+            reference = ids if reference is None else reference
+            rows.append([seed, restarts, f'{fit.inertia(joints):.3f}',
+                         f'{100.0 * partition_agreement(ids, reference):.1f} %',
+                         '; '.join(cluster_names(fit, joints))])
+    header = ['seed', 'starts', 'sum of squares per frame',
+              f'grouped as seed {seeds[0]} (10 starts)', 'clusters']
+    return '\n'.join(markdown_table(header, rows, 'rrrrl'))
+
+
 def model_scheme(path) -> LabelScheme:
     """Return the label scheme stored in a model file (k-means clusters fitted in training)."""
     # Imported here: the model file needs torch, which no other report of labels does.
@@ -146,7 +170,18 @@ def main(argv=None) -> int:
     parser.add_argument('--segments', metavar='LABEL',
                         help='also audit this label: per action, how its segments move '
                         '(hip and foot travel, frames with no foot on the floor)')
+    parser.add_argument('--fits', type=int, metavar='K',
+                        help='instead: k-means fits of K clusters on the split from each of '
+                        '--seeds, ten starts and one (how far the fit follows the seed)')
+    parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2],
+                        help='with --fits: the fit seeds (default 0 1 2)')
     args = parser.parse_args(argv)
+    if args.fits is not None:
+        if args.fits < 1:
+            parser.error('--fits: K must be >= 1')
+        print(f'k-means fits, k = {args.fits}, CMU {args.split} split')
+        print(fit_audit(load_by_folder(args.data, args.split), args.fits, args.seeds))
+        return 0
     scheme = model_scheme(args.model) if args.model else LabelScheme.create(args.scheme)
     if args.segments:
         try:
