@@ -296,6 +296,9 @@ SCHEME_TEXT = {
     'gait_jumps': 'The gait labels with jumping split by whether its flight carries the '
                   'body along, in place or travelling (`symlabel_ros/labels/kinematic.py`, '
                   '`gait_jump_labels`).',
+    'gait_clusters': 'The gait labels, each split by the k-means pose cluster of the frame '
+                     '(`symlabel_ros/labels/scheme.py`, fitted on the train files): where '
+                     'the person goes and how the body is held, in one label.',
 }
 
 

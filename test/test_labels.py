@@ -388,6 +388,36 @@ def test_clusters_are_named_by_the_rule_label_they_hold():
     assert scheme.label_names[ids[1]] == f'cluster {ids[1]}: sitting'
 
 
+def test_gait_clusters_label_the_gait_and_the_pose_cluster_together():
+    # Gait labels say where the person goes, pose clusters how the body is held: one label
+    # carries both, each gait label split by each cluster.
+    standing, sitting = _motion([STAND, STAND], [3.0]), _motion([SIT, SIT], [3.0])
+    scheme = lb.LabelScheme.create('gait_clusters', [standing, sitting], k=2)
+    assert scheme.num_labels == 2 * len(lb.GAIT_LABELS) and scheme.from_joints
+    for joints in (standing, sitting):
+        ids = scheme.label(joints)
+        np.testing.assert_array_equal(ids // 2, lb.gait_labels(joints))
+        np.testing.assert_array_equal(ids % 2, scheme.clusters.predict(joints))
+    first = scheme.label(sitting)[0]
+    cluster = first % 2
+    assert scheme.label_names[first] == f'sitting + cluster {cluster}: sitting'
+
+
+def test_the_report_fits_a_cluster_scheme_as_training_does(cmu_root, capsys):
+    # k-means labels exist only as fitted: the report fits them on the train split as a
+    # training run does (cluster_seed 0), so its shares are those of the trained models.
+    assert lb.main(['--data', str(cmu_root), '--split', 'train', '--scheme', 'gait_clusters',
+                    '--clusters', '4']) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == 'gait_clusters labels, CMU train split (50 Hz frames)'
+    common = out[-1].split(': ', 1)[1].split('; ')
+    assert len(common) >= 4, out[-1]
+    assert all(' + cluster ' in label for label in common)
+    assert any(label.startswith('walking, left foot ahead + ') for label in common)
+    with pytest.raises(SystemExit):
+        lb.main(['--data', str(cmu_root), '--scheme', 'clusters', '--clusters', '0'])
+
+
 def _seq(action, frames=5, labels=None):
     return Sequence50(np.zeros((frames, 17, 3)), f'{action}_1', action, labels)
 

@@ -30,7 +30,7 @@ from symlabel_ros.labels.kinematic import GAIT_JUMP_LABELS, gait_jump_labels, GA
     merge_short_segments, mode_filter
 from symlabel_ros.labels.report import common_labels, label_report, label_shares, \
     load_by_folder, main, overall_shares, segment_audit, segment_stats
-from symlabel_ros.labels.scheme import LabelScheme, RULE_SCHEMES, SCHEMES
+from symlabel_ros.labels.scheme import CLUSTER_SCHEMES, LabelScheme, RULE_SCHEMES, SCHEMES
 
 __all__ = [
     'action_labels', 'ClusterLabeler', 'common_labels', 'gait_jump_labels', 'GAIT_JUMP_LABELS',
@@ -38,5 +38,5 @@ __all__ = [
     'h36m_frame_labels', 'H36M_LABELS11', 'KINEMATIC_INDEX', 'KINEMATIC_LABELS',
     'kinematic_features', 'kinematic_labels', 'label_report', 'label_shares', 'LabelScheme',
     'load_by_folder', 'main', 'merge_short_segments', 'mode_filter', 'overall_shares',
-    'RULE_SCHEMES', 'SCHEMES', 'segment_audit', 'segment_stats',
+    'CLUSTER_SCHEMES', 'RULE_SCHEMES', 'SCHEMES', 'segment_audit', 'segment_stats',
 ]

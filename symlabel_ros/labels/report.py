@@ -11,7 +11,8 @@ import numpy as np
 from symlabel_ros import dataset
 from symlabel_ros.labels.clusters import ClusterLabeler, partition_agreement
 from symlabel_ros.labels.kinematic import kinematic_features, segment_bounds, THRESHOLDS
-from symlabel_ros.labels.scheme import cluster_names, LabelScheme, RULE_SCHEMES
+from symlabel_ros.labels.scheme import cluster_names, CLUSTER_SCHEMES, LabelScheme, \
+    RULE_SCHEMES
 from symlabel_ros.skeleton import JOINT_INDEX
 from symlabel_ros.tables import markdown_table
 
@@ -154,6 +155,15 @@ def model_scheme(path) -> LabelScheme:
     return stored_label_scheme(read_model_file(Path(path)))
 
 
+def _scheme(args) -> LabelScheme:
+    """Return the scheme of ``--model``, or ``--scheme`` (clusters fitted as in training)."""
+    if args.model:
+        return model_scheme(args.model)
+    if args.scheme not in CLUSTER_SCHEMES:
+        return LabelScheme.create(args.scheme)
+    return LabelScheme.create(args.scheme, load_by_folder(args.data, 'train'), k=args.clusters)
+
+
 def main(argv=None) -> int:
     """Print the label shares per action folder of a CMU split, and over all of it."""
     parser = argparse.ArgumentParser(
@@ -161,8 +171,11 @@ def main(argv=None) -> int:
     parser.add_argument('--data', required=True, help='CMU mocap root (cmu_mocap)')
     parser.add_argument('--split', default='train',
                         choices=('train', 'validation', 'test'))
-    parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES,
-                        help='rule-based label scheme (default kinematic)')
+    parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES + CLUSTER_SCHEMES,
+                        help='label scheme (default kinematic); a cluster scheme is fitted '
+                        'on the train split as training fits it')
+    parser.add_argument('--clusters', type=int, default=8, metavar='K',
+                        help='with a cluster scheme: k (default 8, as training)')
     parser.add_argument('--model', help='the label scheme of this model file instead (the '
                         'k-means clusters a training run fitted)')
     parser.add_argument('--min-share', type=float, default=0.01,
@@ -182,7 +195,9 @@ def main(argv=None) -> int:
         print(f'k-means fits, k = {args.fits}, CMU {args.split} split')
         print(fit_audit(load_by_folder(args.data, args.split), args.fits, args.seeds))
         return 0
-    scheme = model_scheme(args.model) if args.model else LabelScheme.create(args.scheme)
+    if args.clusters < 1:
+        parser.error('--clusters: K must be >= 1')
+    scheme = _scheme(args)
     if args.segments:
         try:
             label_id(scheme, args.segments)

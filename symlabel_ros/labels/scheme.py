@@ -14,11 +14,14 @@ from symlabel_ros.labels.kinematic import GAIT_JUMP_LABELS, gait_jump_labels, GA
     gait_labels, KINEMATIC_LABELS, kinematic_labels
 
 
-SCHEMES = ('kinematic', 'gait', 'gait_jumps', 'clusters', 'actions', 'h36m11')
+SCHEMES = ('kinematic', 'gait', 'gait_jumps', 'clusters', 'gait_clusters', 'actions',
+           'h36m11')
 # The rule-based schemes: their label names are fixed by this version's code.
 _RULES = {'kinematic': (KINEMATIC_LABELS, kinematic_labels), 'gait': (GAIT_LABELS, gait_labels),
           'gait_jumps': (GAIT_JUMP_LABELS, gait_jump_labels)}
 RULE_SCHEMES = tuple(_RULES)
+# The schemes with a k-means fit: the pose clusters alone, or each gait label split by them.
+CLUSTER_SCHEMES = ('clusters', 'gait_clusters')
 
 
 def cluster_names(labeler: ClusterLabeler, joints: Sequence[np.ndarray]) -> Tuple[str, ...]:
@@ -38,13 +41,20 @@ def cluster_names(labeler: ClusterLabeler, joints: Sequence[np.ndarray]) -> Tupl
     return tuple(names)
 
 
+def gait_cluster_names(clusters: Sequence[str]) -> Tuple[str, ...]:
+    """Name the labels of ``gait_clusters``: every gait label with every cluster."""
+    return tuple(f'{gait} + {cluster}' for gait in GAIT_LABELS for cluster in clusters)
+
+
 @dataclass
 class LabelScheme:
     """
     A label source by name: its label names, how to label a sequence, its state.
 
     ``kinematic``, ``gait`` (kinematic with the gait phase), ``gait_jumps`` (gait with
-    jumping in place or travelling) and ``clusters`` label joints alone (``label``);
+    jumping in place or travelling), ``clusters`` (k-means pose clusters) and
+    ``gait_clusters`` (the gait label and the pose cluster of each frame together: where
+    the person goes and how the body is held) label joints alone (``label``);
     ``actions`` (per-file action names) and ``h36m11`` (the authors' frame-wise labels)
     need the data set's annotation, so only ``label_sequence`` works for them.
     ``state_dict`` / ``from_state`` round-trip the scheme as numpy arrays for the model
@@ -62,7 +72,7 @@ class LabelScheme:
     @property
     def from_joints(self) -> bool:
         """Tell whether labels come from the skeleton alone (usable on live input)."""
-        return self.name in _RULES or self.name == 'clusters'
+        return self.name in _RULES or self.name in CLUSTER_SCHEMES
 
     @classmethod
     def create(cls, name: str, sequences=(), k: int = 8, seed: int = 0,
@@ -71,17 +81,20 @@ class LabelScheme:
         """
         Make a scheme by name.
 
-        ``clusters`` fits and ``actions`` reads its vocabulary on ``sequences``
+        ``clusters`` and ``gait_clusters`` fit and ``actions`` reads its vocabulary on
+        ``sequences``
         (``Sequence50`` or arrays [F, 17, 3]; training data only).
         """
         if name in _RULES:
             return cls(name, _RULES[name][0])
-        if name == 'clusters':
+        if name in CLUSTER_SCHEMES:
             joints = [getattr(s, 'joints', s) for s in sequences]
             if not joints:
-                raise ValueError('the clusters scheme needs training sequences to fit')
+                raise ValueError(f'the {name} scheme needs training sequences to fit')
             labeler = ClusterLabeler(k, seed=seed).fit(joints)
-            return cls(name, cluster_names(labeler, joints), labeler)
+            names = cluster_names(labeler, joints)
+            return cls(name, names if name == 'clusters' else gait_cluster_names(names),
+                       labeler)
         if name == 'actions':
             if vocabulary is None:
                 vocabulary = sorted({s.action for s in sequences})
@@ -95,11 +108,13 @@ class LabelScheme:
         raise ValueError(f'unknown label scheme {name!r}; use one of {SCHEMES}')
 
     def label(self, joints: np.ndarray) -> np.ndarray:
-        """Label ids [F] of joints [F, 17, 3] (kinematic, gait and clusters schemes)."""
+        """Label ids [F] of joints [F, 17, 3] (the rule and cluster schemes)."""
         if self.name in _RULES:
             return _RULES[self.name][1](joints)
         if self.name == 'clusters':
             return self.clusters.predict(joints)
+        if self.name == 'gait_clusters':
+            return gait_labels(joints) * self.clusters.k + self.clusters.predict(joints)
         raise ValueError(f'the {self.name} scheme needs data set labels: use '
                          'label_sequence')
 
@@ -127,7 +142,7 @@ class LabelScheme:
             raise ValueError(f'unknown label scheme {name!r} in the state')
         names = tuple(str(n) for n in np.asarray(state['label_names']).reshape(-1))
         clusters = None
-        if name == 'clusters':
+        if name in CLUSTER_SCHEMES:
             clusters = ClusterLabeler.from_state(
                 {k[len('clusters.'):]: v for k, v in state.items()
                  if k.startswith('clusters.')})
