@@ -401,6 +401,15 @@ def test_gait_clusters_label_the_gait_and_the_pose_cluster_together():
     first = scheme.label(sitting)[0]
     cluster = first % 2
     assert scheme.label_names[first] == f'sitting + cluster {cluster}: sitting'
+    # A model file numbers the labels by the gait labels of its time: others are refused.
+    state = scheme.state_dict()
+    state['label_names'] = np.array(scheme.label_names[2:] + scheme.label_names[:2])
+    with pytest.raises(ValueError, match='differ'):
+        lb.LabelScheme.from_state(state)
+    rules = lb.LabelScheme.create('gait').state_dict()
+    rules['label_names'] = rules['label_names'][::-1]
+    with pytest.raises(ValueError, match='differ'):
+        lb.LabelScheme.from_state(rules)
 
 
 def test_the_report_fits_a_cluster_scheme_as_training_does(cmu_root, capsys):

@@ -82,8 +82,7 @@ class LabelScheme:
         Make a scheme by name.
 
         ``clusters`` and ``gait_clusters`` fit and ``actions`` reads its vocabulary on
-        ``sequences``
-        (``Sequence50`` or arrays [F, 17, 3]; training data only).
+        ``sequences`` (``Sequence50`` or arrays [F, 17, 3]; training data only).
         """
         if name in _RULES:
             return cls(name, _RULES[name][0])
@@ -146,6 +145,22 @@ class LabelScheme:
             clusters = ClusterLabeler.from_state(
                 {k[len('clusters.'):]: v for k, v in state.items()
                  if k.startswith('clusters.')})
-        elif name in _RULES and names != _RULES[name][0]:
+        if names != _code_names(name, names, clusters):
             raise ValueError(f"{name} label names in the state differ from this version's")
         return cls(name, names, clusters)
+
+
+def _code_names(name: str, names: Tuple[str, ...], clusters: Optional[ClusterLabeler]
+                ) -> Tuple[str, ...]:
+    """
+    Return the label names this version's code gives a stored scheme.
+
+    The rules' names are fixed, and ``gait_clusters`` numbers its labels by the gait labels:
+    a model file from rules of other names would read other labels. Fitted cluster names
+    and data set vocabularies are the state's own.
+    """
+    if name in _RULES:
+        return _RULES[name][0]
+    if name == 'gait_clusters':
+        return gait_cluster_names([n.split(' + ', 1)[-1] for n in names[:clusters.k]])
+    return names
