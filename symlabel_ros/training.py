@@ -52,7 +52,7 @@ class TrainConfig:
     checkpoint: str = 'checkpoints/last.pt'
     label_scheme: str = 'kinematic'
     clusters: int = 8
-    # The k-means fit's seed (label scheme 'clusters'), apart from ``seed``: every seed of
+    # The k-means fit's seed (the cluster label schemes), apart from ``seed``: every seed of
     # a comparison is then trained on one set of clusters (k = 8 and 16 find other optima
     # from other seeds, even with the fit's ten restarts).
     cluster_seed: int = 0

@@ -415,10 +415,17 @@ def test_gait_clusters_label_the_gait_and_the_pose_cluster_together():
 def test_the_report_fits_a_cluster_scheme_as_training_does(cmu_root, capsys):
     # k-means labels exist only as fitted: the report fits them on the train split as a
     # training run does (cluster_seed 0), so its shares are those of the trained models.
+    pytest.importorskip('torch')
+    from symlabel_ros import dataset, training
     assert lb.main(['--data', str(cmu_root), '--split', 'train', '--scheme', 'gait_clusters',
                     '--clusters', '4']) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0] == 'gait_clusters labels, CMU train split (50 Hz frames)'
+    # A training run of any seed on the train files (the fit takes cluster_seed).
+    config = training.TrainConfig(label_scheme='gait_clusters', clusters=4, seed=5)
+    trained = training.initial_model(config, dataset.load_cmu(cmu_root, 'train'))[1]
+    train = lb.load_by_folder(cmu_root, 'train')
+    assert out[-1].endswith('each: ' + '; '.join(lb.common_labels(train, trained)))
     common = out[-1].split(': ', 1)[1].split('; ')
     assert len(common) >= 4, out[-1]
     assert all(' + cluster ' in label for label in common)

@@ -95,6 +95,10 @@ class ClusterLabeler:
     def _project(self, features: np.ndarray) -> np.ndarray:
         return (features - self.mean) @ self.components.T
 
+    def _embed(self, joints: np.ndarray) -> np.ndarray:
+        """PCA coordinates [F, pca_dims] of each frame of joints [F, 17, 3]."""
+        return self._project(_cluster_features(joints, self.future))
+
     def fit(self, sequences: Sequence[np.ndarray]) -> 'ClusterLabeler':
         """Fit PCA and k-means on the frames of ``sequences`` ([F, 17, 3] each)."""
         feats = np.concatenate([_cluster_features(s, self.future) for s in sequences])
@@ -135,14 +139,14 @@ class ClusterLabeler:
 
     def inertia(self, sequences: Sequence[np.ndarray]) -> float:
         """Within-cluster sum of squares per frame of ``sequences`` (the fit's criterion)."""
-        x = np.concatenate([self._project(_cluster_features(s, self.future)) for s in sequences])
+        x = np.concatenate([self._embed(s) for s in sequences])
         return _inertia(x, self.centres) / len(x)
 
     def predict(self, joints: np.ndarray) -> np.ndarray:
         """Cluster ids [F] of a sequence [F, 17, 3]: the nearest centre of each frame."""
         if self.centres is None:
             raise RuntimeError('ClusterLabeler.predict before fit or from_state')
-        return _nearest(self._project(_cluster_features(joints, self.future)), self.centres)
+        return _nearest(self._embed(joints), self.centres)
 
     def state_dict(self) -> Dict[str, np.ndarray]:
         """Everything ``from_state`` needs, as numpy arrays (fits in a model file)."""

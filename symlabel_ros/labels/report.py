@@ -155,13 +155,19 @@ def model_scheme(path) -> LabelScheme:
     return stored_label_scheme(read_model_file(Path(path)))
 
 
-def _scheme(args) -> LabelScheme:
-    """Return the scheme of ``--model``, or ``--scheme`` (clusters fitted as in training)."""
+def _scheme(args, sequences) -> LabelScheme:
+    """
+    Return the scheme of ``--model``, or ``--scheme``.
+
+    A cluster scheme is fitted on the train split (``sequences`` when that is the split
+    reported) as a training run on the train files fits it.
+    """
     if args.model:
         return model_scheme(args.model)
     if args.scheme not in CLUSTER_SCHEMES:
         return LabelScheme.create(args.scheme)
-    return LabelScheme.create(args.scheme, load_by_folder(args.data, 'train'), k=args.clusters)
+    train = sequences if args.split == 'train' else load_by_folder(args.data, 'train')
+    return LabelScheme.create(args.scheme, train, k=args.clusters)
 
 
 def main(argv=None) -> int:
@@ -173,7 +179,7 @@ def main(argv=None) -> int:
                         choices=('train', 'validation', 'test'))
     parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES + CLUSTER_SCHEMES,
                         help='label scheme (default kinematic); a cluster scheme is fitted '
-                        'on the train split as training fits it')
+                        'on the train split as a run on the train files fits it')
     parser.add_argument('--clusters', type=int, default=8, metavar='K',
                         help='with a cluster scheme: k (default 8, as training)')
     parser.add_argument('--model', help='the label scheme of this model file instead (the '
@@ -197,13 +203,13 @@ def main(argv=None) -> int:
         return 0
     if args.clusters < 1:
         parser.error('--clusters: K must be >= 1')
-    scheme = _scheme(args)
+    sequences = load_by_folder(args.data, args.split)
+    scheme = _scheme(args, sequences)
     if args.segments:
         try:
             label_id(scheme, args.segments)
         except ValueError as error:
             parser.error(f'--segments: {error}')
-    sequences = load_by_folder(args.data, args.split)
     print(f'{scheme.name} labels, CMU {args.split} split (50 Hz frames)')
     print(label_report(sequences, scheme, min_share=args.min_share))
     common = common_labels(sequences, scheme)
