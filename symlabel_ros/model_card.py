@@ -106,6 +106,9 @@ def _stage(stage: dict) -> str:
     if stage['stage'] == POSE_GENERATOR:
         what = ('f_G alone (e_L, e_P and the pose decoder) trained again on the '
                 f'{data} (f_L and f_F frozen)')
+        if stage.get('generator_from_weights_sha256'):
+            what += (', its pose part started from the f_G without labels of weights '
+                     f'{stage["generator_from_weights_sha256"][:12]} (labels wired in at zero)')
         share = cfg['predicted_label_share']
         how = ("f_G fed the network's own labels (f_L, then f_F"
                + ('; their distributions, not one-hot' if cfg.get('soft_labels') else '')

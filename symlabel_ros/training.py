@@ -87,6 +87,10 @@ class TrainConfig:
     # to carry the pose from the poses too and cannot lean on the labels alone (tried in
     # the pose_generator stage, not kept: README, the pose generator).
     label_dropout: float = 0.0
+    # pose_generator stage: a model file without labels whose f_G (e_P, the cell, the
+    # head) the stage starts from, the labels wired in at zero (PoseGenerator.graft), so
+    # that f_G learns what the labels add to a pose model that does without them.
+    generator_from: str = ''
     # Bodies and trackers CMU does not hold (augment.augment_windows): an overall scale,
     # each bone scaled by up to +-bone_scale, hip / shoulder / spine / head points moved
     # (standard deviation joint_offset_m), a tilt of up to tilt_max_deg; tracker noise
@@ -154,6 +158,8 @@ class TrainConfig:
         if self.stage != EVERY_NETWORK and not self.init:
             raise SystemExit(f'stage {self.stage} needs --init, the model file to start '
                              'from')
+        if self.generator_from and self.stage != POSE_GENERATOR:
+            raise SystemExit(f'generator_from is a setting of stage {POSE_GENERATOR}')
         if self.forecaster_past not in FORECASTER_PAST:
             raise SystemExit(f'unknown forecaster_past {self.forecaster_past!r}; use one '
                              f'of {", ".join(FORECASTER_PAST)}')
@@ -448,6 +454,10 @@ def initial_model(cfg: TrainConfig, train_seqs):
     trained = base.training_info.get('config', {})
     if cfg.stage == POSE_GENERATOR:   # f_G learns here from the labels it will be fed
         base.net.cfg = net = replace(net, soft_labels=cfg.soft_labels and net.use_labels)
+    record = {**base.training_info, 'init': str(cfg.init),
+              'init_weights_sha256': base.meta['weights_sha256']}
+    if cfg.generator_from:
+        record['generator_from_weights_sha256'] = _graft(base.net, cfg)
     cfg = replace(cfg, tcn_channels=net.tcn_channels, forecaster_hidden=net.forecaster_hidden,
                   label_encoder_hidden=net.label_encoder_hidden,
                   pose_encoder_hidden=net.pose_encoder_hidden, use_labels=net.use_labels,
@@ -455,9 +465,17 @@ def initial_model(cfg: TrainConfig, train_seqs):
                   warmup=base.default_warmup,
                   label_scheme=trained.get('label_scheme', cfg.label_scheme),
                   clusters=trained.get('clusters', cfg.clusters))
-    record = {**base.training_info, 'init': str(cfg.init),
-              'init_weights_sha256': base.meta['weights_sha256']}
     return base.net.train(), base.label_scheme, record, cfg
+
+
+def _graft(net: SymLabelNet, cfg: TrainConfig) -> str:
+    """Graft the f_G of the model file ``generator_from`` into ``net``; its weights' hash."""
+    source = Predictor.load(cfg.generator_from, engine='torch')
+    try:
+        net.generator.graft(source.net.generator)
+    except ValueError as error:
+        raise SystemExit(f'cannot start f_G from {cfg.generator_from}: {error}')
+    return source.meta['weights_sha256']
 
 
 def train(cfg: TrainConfig, resume: bool = False) -> dict:
@@ -559,9 +577,9 @@ def _run_info(cfg: TrainConfig, best: dict, history: list, base: Optional[dict] 
             'wall_time_s': sum(h['seconds'] for h in history)}
     if base is None:
         return info
-    stage = {'stage': cfg.stage, 'init': base['init'],
-             'init_weights_sha256': base['init_weights_sha256'], **info}
-    record = {k: v for k, v in base.items() if k not in ('init', 'init_weights_sha256')}
+    own = ('init', 'init_weights_sha256', 'generator_from_weights_sha256')
+    stage = {'stage': cfg.stage, **{k: base[k] for k in own if k in base}, **info}
+    record = {k: v for k, v in base.items() if k not in own}
     return {**record, 'stages': list(record.get('stages', [])) + [stage]}
 
 

@@ -73,6 +73,39 @@ def test_generator_without_labels_ignores_them():
     assert torch.equal(a, b)
 
 
+def test_graft_forecasts_as_the_generator_without_labels_until_trained():
+    torch.manual_seed(0)
+    source = PoseGenerator(NetConfig(**{**CFG.to_dict(), 'use_labels': False}))
+    torch.nn.init.normal_(source.head.weight, std=0.1)
+    grafted = PoseGenerator(CFG)
+    grafted.graft(source)
+    net = SymLabelNet(CFG)
+    walking = net.onehot(torch.zeros(3, 50, dtype=torch.long))
+    expected = source(_poses(), walking, 10, 4)
+    for labels in (walking, net.onehot(torch.randint(0, 5, (3, 50)))):
+        torch.testing.assert_close(grafted(_poses(), labels, 10, 4), expected)
+    # One step of training gives the labels a say: the forecast now depends on them.
+    optimizer = torch.optim.SGD(grafted.parameters(), 0.1)
+    moving = _poses() + torch.linspace(0, 1, 40)[None, :, None]
+    pose_loss(grafted(_poses(), walking, 10, 4)[:, -10:], moving[:, -10:]).backward()
+    optimizer.step()
+    with torch.no_grad():
+        a = grafted(_poses(), walking, 10, 4)
+        b = grafted(_poses(), net.onehot(torch.full((3, 50), 4)), 10, 4)
+    assert not torch.allclose(a, b, atol=1e-5)
+
+
+def test_graft_refuses_generators_it_cannot_join():
+    without = NetConfig(**{**CFG.to_dict(), 'use_labels': False})
+    with pytest.raises(ValueError, match='without labels'):
+        PoseGenerator(CFG).graft(PoseGenerator(CFG))
+    with pytest.raises(ValueError, match='without labels'):
+        PoseGenerator(without).graft(PoseGenerator(without))
+    wider = NetConfig(**{**without.to_dict(), 'pose_encoder_hidden': 32})
+    with pytest.raises(ValueError, match='16 and 32 units'):
+        PoseGenerator(CFG).graft(PoseGenerator(wider))
+
+
 def test_soft_labels_feed_f_G_the_label_distributions():
     torch.manual_seed(0)
     hard = SymLabelNet(CFG)

@@ -268,6 +268,42 @@ def test_pose_generator_stage_trains_f_G_alone_on_a_model_file(cmu_root, tmp_pat
         training.train(again)
 
 
+def test_pose_generator_stage_can_start_f_G_from_a_model_without_labels(cmu_root, tmp_path):
+    torch.manual_seed(0)
+    files = {}
+    for name, use_labels in (('labels', True), ('no_labels', False)):
+        files[name] = str(tmp_path / f'{name}.pt')
+        training.train(training.TrainConfig(**TINY, data=str(cmu_root), adam_epochs=1,
+                                            sgd_epochs=0, steps_per_epoch=1,
+                                            use_labels=use_labels, output=files[name],
+                                            checkpoint=str(tmp_path / f'{name}_ck.pt')))
+    # At a learning rate of 0 the stage's output is the graft itself.
+    stage = training.TrainConfig(**TINY, data=str(cmu_root), stage='pose_generator',
+                                 init=files['labels'], generator_from=files['no_labels'],
+                                 adam_epochs=1, sgd_epochs=0, steps_per_epoch=1, adam_lr=0.0,
+                                 output=str(tmp_path / 'f_G.pt'),
+                                 checkpoint=str(tmp_path / 'f_G_ck.pt'))
+    training.train(stage)
+    grafted, source = Predictor.load(tmp_path / 'f_G.pt'), Predictor.load(files['no_labels'])
+    poses = torch.as_tensor(dataset.load_cmu(cmu_root, 'validation')[0].joints[:50],
+                            dtype=torch.float32).reshape(1, 50, 51)
+    torch.testing.assert_close(grafted.net.forecast(poses, 25, 4)[0],
+                               source.net.forecast(poses, 25, 4)[0])
+    before = Predictor.load(files['labels']).net.state_dict()
+    for name, value in grafted.net.state_dict().items():
+        if not name.startswith('generator.'):   # f_L and f_F are the labels model's
+            assert torch.equal(value, before[name]), name
+    (record,) = grafted.training_info['stages']
+    assert record['generator_from_weights_sha256'] == source.meta['weights_sha256']
+    assert record['config']['generator_from'] == files['no_labels']
+    card = model_card._schedule(grafted.training_info, grafted)
+    assert f"f_G without labels of weights {source.meta['weights_sha256'][:12]}" in card
+    for wrong, message in (({'generator_from': files['labels']}, 'without labels'),
+                           ({'stage': 'all'}, 'setting of stage pose_generator')):
+        with pytest.raises(SystemExit, match=message):
+            training.train(training.TrainConfig(**{**vars(stage), **wrong}))
+
+
 def test_forecaster_loss_options(cmu_root):
     torch.manual_seed(0)
     sequences = [s for s in dataset.load_cmu(cmu_root, 'validation') if s.action == 'soccer']

@@ -198,6 +198,38 @@ class PoseGenerator(nn.Module):
         nn.init.zeros_(self.head.weight)
         nn.init.zeros_(self.head.bias)
 
+    @torch.no_grad()
+    def graft(self, source: 'PoseGenerator') -> None:
+        """
+        Take the pose part of f_G from ``source``, a generator without labels.
+
+        e_P, the pose rows of the cell and the head become ``source``'s; what the labels
+        add (their cell inputs, the e_L part of the state) is wired in at zero, so this
+        generator forecasts exactly as ``source`` until training gives the labels a
+        say. e_L and the cell rows of its state keep their weights.
+        """
+        if not self.use_labels or source.use_labels:
+            raise ValueError('graft takes the pose part of a generator without labels '
+                             'into one with labels')
+        pose = source.pose_encoder.hidden_size
+        if self.pose_encoder.hidden_size != pose:
+            raise ValueError(f'pose encoders of {self.pose_encoder.hidden_size} and {pose} '
+                             'units')
+        self.pose_encoder.load_state_dict(source.pose_encoder.state_dict())
+        label, width = self.label_encoder.hidden_size, self.cell.hidden_size
+        for gate in range(3):   # r, z, n: the pose units follow the source's arithmetic
+            rows = slice(gate * width + label, (gate + 1) * width)
+            theirs = slice(gate * pose, (gate + 1) * pose)
+            self.cell.weight_ih_l0[rows] = 0.0
+            self.cell.weight_ih_l0[rows, :2 * POSE_DIM] = source.cell.weight_ih_l0[theirs]
+            self.cell.weight_hh_l0[rows] = 0.0
+            self.cell.weight_hh_l0[rows, label:] = source.cell.weight_hh_l0[theirs]
+            self.cell.bias_ih_l0[rows] = source.cell.bias_ih_l0[theirs]
+            self.cell.bias_hh_l0[rows] = source.cell.bias_hh_l0[theirs]
+        self.head.weight[:] = 0.0
+        self.head.weight[:, label:] = source.head.weight
+        self.head.bias[:] = source.head.bias
+
     def initial_state(self, poses, labels_onehot):
         """Return p = [v_L, v_P]; labels_onehot covers observed and future frames."""
         _, v_p = self.pose_encoder(with_velocity(poses))
