@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Shapes, causality, warm-up and losses of the networks."""
 
+import float32
 import pytest
 import torch
 
@@ -81,9 +82,13 @@ def test_graft_forecasts_as_the_generator_without_labels_until_trained():
     grafted.graft(source)
     net = SymLabelNet(CFG)
     walking = net.onehot(torch.zeros(3, 50, dtype=torch.long))
-    expected = source(_poses(), walking, 10, 4)
-    for labels in (walking, net.onehot(torch.randint(0, 5, (3, 50)))):
-        torch.testing.assert_close(grafted(_poses(), labels, 10, 4), expected)
+    with torch.no_grad():
+        expected = source(_poses(), walking, 10, 4)
+        # The recurrences over 40 observed and 14 generated frames; the grafted cell sums
+        # over more (zero) terms, in another order.
+        limit = float32.tolerance(max(1.0, expected.abs().max().item()), 54 * (102 + 24))
+        for labels in (walking, net.onehot(torch.randint(0, 5, (3, 50)))):
+            float32.assert_close(grafted(_poses(), labels, 10, 4), expected, limit, 'poses')
     # One step of training gives the labels a say: the forecast now depends on them.
     optimizer = torch.optim.SGD(grafted.parameters(), 0.1)
     moving = _poses() + torch.linspace(0, 1, 40)[None, :, None]

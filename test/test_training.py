@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Training on real data: the loss goes down, checkpoints resume, the model file loads."""
 
+import float32
 import numpy as np
 import pytest
 import torch
@@ -287,8 +288,11 @@ def test_pose_generator_stage_can_start_f_G_from_a_model_without_labels(cmu_root
     grafted, source = Predictor.load(tmp_path / 'f_G.pt'), Predictor.load(files['no_labels'])
     poses = torch.as_tensor(dataset.load_cmu(cmu_root, 'validation')[0].joints[:50],
                             dtype=torch.float32).reshape(1, 50, 51)
-    torch.testing.assert_close(grafted.net.forecast(poses, 25, 4)[0],
-                               source.net.forecast(poses, 25, 4)[0])
+    expected = source.net.forecast(poses, 25, 4)[0]
+    # 50 observed and 29 generated frames; the grafted cell sums over more (zero) terms.
+    float32.assert_close(grafted.net.forecast(poses, 25, 4)[0], expected,
+                         float32.tolerance(max(1.0, expected.abs().max().item()),
+                                           79 * (102 + 24)), 'poses')
     before = Predictor.load(files['labels']).net.state_dict()
     for name, value in grafted.net.state_dict().items():
         if not name.startswith('generator.'):   # f_L and f_F are the labels model's
