@@ -441,13 +441,15 @@ def extrapolated(history: np.ndarray, start: np.ndarray, frames: int) -> np.ndar
 
 
 def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np.ndarray,
-                      model_future: np.ndarray, trust: Optional[np.ndarray] = None) -> np.ndarray:
+                      model_future: np.ndarray, trust: Optional[np.ndarray] = None,
+                      gate: Optional[np.ndarray] = None) -> np.ndarray:
     """
     Turn the network's future [P, H, 17, 3] into the world, on the observed person.
 
     ``history`` [P, T, 17, 3] is what was observed, ``model_history`` what the network
     was given: the same in its frame (``frame.to_model``), ``denoised`` where the tracker
-    is noisy; ``trust`` is ``velocity_trust(history)`` where the caller has it already.
+    is noisy; ``trust`` is ``velocity_trust(history)`` and ``gate`` ``stillness_gate(history)``
+    where the caller has them already.
     Long horizons settle first (``settle``). The person's median bones differ from the
     last observed pose's own by the tracker's noise; that difference is added to the first
     frames and fades out (CONTINUITY_S), so the forecast starts exactly where the person
@@ -468,8 +470,8 @@ def forecast_to_world(frame: PersonFrame, history: np.ndarray, model_history: np
     future += offset * np.exp(-since_first / CONTINUITY_S)[None, :, None, None]
     pull = trust[:, None] * np.exp(-(since_first + DT) / VELOCITY_S)[None]
     future += pull[..., None, None] * (extrapolated(history, now, future.shape[1]) - future)
-    gate = stillness_gate(history)[:, None, None, None]
-    future = now + gate * (future - now)
+    gate = stillness_gate(history) if gate is None else gate
+    future = now + gate[:, None, None, None] * (future - now)
     below = lowest_ankle(history)[:, None] - future[..., ANKLES, 2].min(-1)
     future[..., 2] += np.maximum(below, 0.0)[..., None]
     return future

@@ -176,17 +176,18 @@ def label_transitions(predicted: np.ndarray, predicted_now: np.ndarray, truth: n
     ``predicted_now`` [N] is the method's label of the last observed frame, ``truth_now``
     the true one; ``truth`` [N, H] the true future labels. A window changes when its true
     future leaves the true current label; the forecast announces a change when it leaves
-    its own current label. Returns recall and precision of announced changes, the
-    median timing error (s) of the first change where both change, and the mean edit
-    distance between the collapsed label sequences (current label, then the future).
-    Windows with an unknown (negative) true label are left out.
+    its own current label. Returns recall and precision of announced changes, the share
+    of the windows without a change that announce one (false alarms: a person standing
+    still told to set off), the median timing error (s) of the first change where both
+    change, and the mean edit distance between the collapsed label sequences (current
+    label, then the future). Windows with an unknown (negative) true label are left out.
     """
     known = (np.asarray(truth) >= 0).all(1) & (np.asarray(truth_now) >= 0)
     predicted, predicted_now = np.asarray(predicted)[known], np.asarray(predicted_now)[known]
     truth, truth_now = np.asarray(truth)[known], np.asarray(truth_now)[known]
     if not known.any():
         return {'windows_changing': None, 'recall': None, 'precision': None,
-                'timing_error_s': None, 'edit_distance': None}
+                'false_alarms': None, 'timing_error_s': None, 'edit_distance': None}
     true_change = _first_change(truth, truth_now)
     said_change = _first_change(predicted, predicted_now)
     changes, said = true_change >= 0, said_change >= 0
@@ -198,6 +199,8 @@ def label_transitions(predicted: np.ndarray, predicted_now: np.ndarray, truth: n
         'windows_changing': round(float(changes.mean()), 4),
         'recall': round(float(both.sum() / changes.sum()), 4) if changes.any() else None,
         'precision': round(float(both.sum() / said.sum()), 4) if said.any() else None,
+        'false_alarms': (round(float(said[~changes].mean()), 4) if not changes.all()
+                         else None),
         'timing_error_s': round(float(np.median(timing)), 3) if both.any() else None,
         'edit_distance': round(float(np.mean(edits)), 4),
     }

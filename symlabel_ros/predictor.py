@@ -19,7 +19,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 import torch
 
-from symlabel_ros.body import denoised, forecast_to_world, PersonFrame, velocity_trust
+from symlabel_ros.body import denoised, forecast_to_world, PersonFrame, stillness_gate, \
+    velocity_trust
 from symlabel_ros.engines.numpy_net import NumpyNet, softmax
 from symlabel_ros.engines.process import InferenceProcess
 from symlabel_ros.model.model_file import BUNDLED_MODEL, from_storable, load_network, \
@@ -28,6 +29,11 @@ from symlabel_ros.model.network import SymLabelNet
 from symlabel_ros.resample import DT
 from symlabel_ros.skeleton import NUM_JOINTS
 
+
+# People the stillness gate holds (body.stillness_gate at or below this share of the
+# network's motion kept) keep their current label over the forecast: the poses say they
+# stay where they are, so the labels must not announce that they set off.
+HOLD_LABELS_AT_GATE = 0.0
 
 # CPU inference: a numpy copy of the weights (in this process, or in a child process of
 # its own beside a busy Python thread such as a ROS executor), or the torch modules.
@@ -50,6 +56,17 @@ class Forecast:
         return Forecast(self.poses[index], self.labels[index], self.label_probs[index],
                         self.observed_labels[index], self.observed_label_probs[index],
                         self.times)
+
+
+def held_labels(future_probs: np.ndarray, observed_probs: np.ndarray,
+                gate: np.ndarray) -> np.ndarray:
+    """Give the persons the stillness gate holds f_L's current distribution over the forecast."""
+    held = gate <= HOLD_LABELS_AT_GATE
+    if not held.any():
+        return future_probs
+    out = future_probs.copy()
+    out[held] = observed_probs[held, -1:]
+    return out
 
 
 class Predictor:
@@ -161,7 +178,9 @@ class Predictor:
                                                            future_labels)
         future = future.astype(float).reshape(persons, horizon_frames, NUM_JOINTS, 3)
         observed_probs, future_probs = softmax(observed_logits), softmax(future_logits)
-        return Forecast(poses=forecast_to_world(frame, history, local, future, trust),
+        gate = stillness_gate(history)
+        future_probs = held_labels(future_probs, observed_probs, gate)
+        return Forecast(poses=forecast_to_world(frame, history, local, future, trust, gate),
                         labels=future_probs.argmax(-1),
                         label_probs=future_probs,
                         observed_labels=observed_probs.argmax(-1),

@@ -298,12 +298,13 @@ def _label_forecast_markdown(scores: Optional[Dict]) -> List[str]:
             'change: the label leaves the current one within the horizon.', ''] + \
         markdown_table(['frame accuracy', 'repeating the current label', 'forecasts with a '
                         'change', 'changes announced (recall)', 'announced changes that came '
-                        '(precision)', 'timing error (s)'],
+                        '(precision)', 'forecasts without a change that announced one '
+                        '(false alarms)', 'timing error (s)'],
                        [[_fmt(scores['accuracy'], '.3f'),
                          _fmt(scores['repeat_last_accuracy'], '.3f'),
                          _fmt(scores['windows_changing'], '.3f'), _fmt(scores['recall'], '.2f'),
-                         _fmt(scores['precision'], '.2f'),
-                         _fmt(scores['timing_error_s'], '.2f')]], 'rrrrrr')
+                         _fmt(scores['precision'], '.2f'), _fmt(scores['false_alarms'], '.2f'),
+                         _fmt(scores['timing_error_s'], '.2f')]], 'rrrrrrr')
 
 
 def _collision_markdown(collision: Dict) -> List[str]:

@@ -295,6 +295,30 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert '| floor -1.0 m | frame |' in (tmp_path / 'robust.md').read_text()
 
 
+def test_robust_protocol_scores_the_labels_against_what_the_person_did(test_sequences):
+    """Under each change f_F is scored against the motion's labels, not the tracker's view."""
+    if not (evaluation.MODELS_DIR / 'default.pt').is_file():
+        pytest.skip('bundled weights models/default.pt not there yet')
+    methods, _ = evaluation.build_methods(['symlabel', 'zero_velocity'])
+    sequences = test_sequences[:3]
+    rows = evaluation.evaluate_robust(sequences, methods)['changes']
+    strided = evaluation.evaluate(sequences, evaluation.PROTOCOLS['strided'],
+                                  {'symlabel': methods['symlabel']}).report
+    labels = {change: row['methods']['symlabel']['labels'] for change, row in rows.items()}
+    assert labels['none'] == strided['labels']
+    assert 'labels' not in rows['none']['methods']['zero_velocity']
+    # Tracker noise changes what f_L sees, not what the person did: the same true changes.
+    truth = labels['none']['transitions_1s']['windows_changing']
+    assert truth > 0.0
+    for change in ('jitter 15 mm (history)', 'each bone +-15 %', 'floor +1.0 m'):
+        assert labels[change]['transitions_1s']['windows_changing'] == truth, change
+    # Where the change is the motion, the truth is the changed motion's: one held pose.
+    assert labels['idle (held pose, 5 mm sway)']['transitions_1s']['windows_changing'] == 0.0
+    text = evaluation.robust_markdown(evaluation.evaluate_robust(sequences[:1], methods))
+    assert '## The labels under each change' in text
+    assert '| idle (held pose, 5 mm sway) | symlabel |' in text
+
+
 def test_another_draw_changes_the_random_changes_only(cmu_root):
     from symlabel_ros.evaluation import robustness
     long_enough = [s.joints[:100] for s in dataset.load_cmu(cmu_root, 'test')

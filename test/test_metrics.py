@@ -96,6 +96,7 @@ def test_label_transitions_score_announced_changes():
     out = metrics.label_transitions(predicted, now, truth, now, rate_hz=50.0)
     assert out['windows_changing'] == 0.5
     assert out['recall'] == 0.5 and out['precision'] == 0.5
+    assert out['false_alarms'] == 0.5     # window 1 of the two that stay (1 and 3)
     assert out['timing_error_s'] == 0.02
     # Edit distances of collapsed sequences: 0, 1 ([0] vs [0, 3]), 1, 0.
     assert out['edit_distance'] == 0.5
@@ -106,6 +107,7 @@ def test_label_transitions_without_any_change():
     out = metrics.label_transitions(same, same[:, 0], same, same[:, 0], rate_hz=50.0)
     assert out['windows_changing'] == 0.0
     assert out['recall'] is None and out['precision'] is None
+    assert out['false_alarms'] == 0.0
     assert out['edit_distance'] == 0.0
 
 

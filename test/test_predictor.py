@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 
-from symlabel_ros import augment, body, dataset
+from symlabel_ros import augment, body, dataset, predictor as predictor_module
 from symlabel_ros.augment import turn_about_z
 from symlabel_ros.evaluation import robustness, scoring
 from symlabel_ros.evaluation.methods import forecast_batched
@@ -82,6 +82,25 @@ def test_a_person_standing_still_stays_put(predictor, walking):
     assert moved[3] < 0.005 and moved[-1] < 0.025, (
         f'a still person forecast to move {1000 * moved[3]:.1f} mm at 80 ms, '
         f'{1000 * moved[-1]:.1f} mm at 1 s')
+
+
+def test_people_held_still_keep_their_label(predictor, cmu_root, monkeypatch):
+    """Poses held by the stillness gate: the labels do not announce that the person sets off."""
+    windows = scoring.TestSet.build(dataset.load_cmu(cmu_root, 'test'),
+                                    PROTOCOLS['strided']).observed
+    still = augment.hold_still(windows, 49, 0.005, np.random.default_rng(0))
+    held = body.stillness_gate(still) == 0.0
+    assert held.mean() > 0.9
+    out = predictor.forecast(still, 50)
+    np.testing.assert_array_equal(out.labels[held],
+                                  np.repeat(out.observed_labels[held, -1:], 50, axis=1))
+    np.testing.assert_array_equal(out.label_probs[held],
+                                  np.repeat(out.observed_label_probs[held, -1:], 50, axis=1))
+    # The network alone announces starts for some of them; the poses are the same.
+    monkeypatch.setattr(predictor_module, 'HOLD_LABELS_AT_GATE', -1.0)
+    free = predictor.forecast(still, 50)
+    assert (free.labels[held] != free.observed_labels[held, -1:]).any()
+    np.testing.assert_array_equal(free.poses, out.poses)
 
 
 def test_tracker_jitter_costs_at_most_a_tenth_at_one_second(predictor, cmu_root):

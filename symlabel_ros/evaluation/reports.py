@@ -44,10 +44,39 @@ def robust_markdown(report: Dict) -> str:
                    for change, row in rows.items() for name in names],
                   ['change', 'method'], ['bones % at 1 s', 'below floor mm'], digits=2)
     out.append('')
+    out += _robust_labels(rows, names)
     if report.get('skipped'):
         out += ['Skipped: ' + '; '.join(f'{n} ({why})'
                                         for n, why in report['skipped'].items()), '']
     return '\n'.join(out)
+
+
+def _robust_labels(rows: Dict, names: Sequence[str]) -> List[str]:
+    """Tabulate the label forecaster under each change: does it beat repeating the last label."""
+    scored = [((change, name), row['methods'][name]['labels'])
+              for change, row in rows.items() for name in names
+              if 'labels' in row['methods'][name]]
+    if not scored:
+        return []
+    out = ['## The labels under each change', '',
+           'Frame accuracy of the observed labels and of the forecast over 0-1 s, beside '
+           "repeating the method's last observed label, and the forecast's lead; recall and "
+           'precision of the changes the forecast announces within 1 s, and the share of the '
+           'windows without a change that announce one (false alarms). The truth is the '
+           'label of the unchanged motion; where the change alters the motion (idle, '
+           'onset), what the scheme reads in the changed window.', '']
+    table = []
+    for keys, v in scored:
+        change = v['transitions_1s']
+        table.append((keys, [v['observed_accuracy'], v['forecast_accuracy_1s'],
+                             v['repeat_last_accuracy_1s'],
+                             v['forecast_accuracy_1s'] - v['repeat_last_accuracy_1s'],
+                             _or_nan(change['windows_changing']), _or_nan(change['recall']),
+                             _or_nan(change['precision']), _or_nan(change['false_alarms'])]))
+    out += _table(table, ['change', 'method'],
+                  ['observed', 'forecast 0-1 s', 'repeat last', 'lead',
+                   'windows changing', 'recall', 'precision', 'false alarms'], digits=3)
+    return out + ['']
 
 
 def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequence[str],
@@ -107,7 +136,8 @@ def markdown(report: Dict) -> str:
                 'Frame accuracy of the observed labels and of the forecast over 0-1 s, '
                 "beside repeating the method's last observed label; changes of the true "
                 'label within 1 s: how many windows change, recall and precision of the '
-                'changes the forecast announces, the median timing error of the first '
+                'changes the forecast announces, the share of the windows without a change '
+                'that announce one (false alarms), the median timing error of the first '
                 'change and the edit distance of the collapsed label sequences.', '']
         rows = []
         for name, v in labelled.items():
@@ -116,11 +146,13 @@ def markdown(report: Dict) -> str:
                                    v['repeat_last_accuracy_1s'],
                                    _or_nan(change['windows_changing']),
                                    _or_nan(change['recall']), _or_nan(change['precision']),
+                                   _or_nan(change.get('false_alarms')),
                                    _or_nan(change['timing_error_s']),
                                    _or_nan(change['edit_distance'])]))
         out += _table(rows, ['method'], ['observed', 'forecast 0-1 s', 'repeat last',
                                          'windows changing', 'recall', 'precision',
-                                         'timing error (s)', 'edit distance'], digits=3)
+                                         'false alarms', 'timing error (s)', 'edit distance'],
+                      digits=3)
         out.append('')
     if report.get('skipped'):
         out += ['Skipped: ' + '; '.join(f'{n} ({why})'

@@ -46,6 +46,11 @@ class Change:
     kind: str = 'body'       # frame, body, noise, idle or onset
     limit: Optional[float] = None
 
+    @property
+    def keeps_motion(self) -> bool:
+        """Whether the person still does what the unchanged window shows (not idle, onset)."""
+        return self.kind not in ('idle', 'onset')
+
 
 FRAME_LIMIT, BODY_LIMIT = 1.01, 1.10
 
@@ -188,10 +193,14 @@ def scaled_back(joints: np.ndarray, observed: np.ndarray, change: Change) -> np.
 
 
 def run(test_set, methods: Dict[str, object], forecast, score,
-        h36m_skeleton: Optional[str] = None, log=None, seed: int = SEED) -> Dict:
+        h36m_skeleton: Optional[str] = None, log=None, seed: int = SEED,
+        score_labels=None) -> Dict:
     """
     Score every method on every change; ``forecast`` and ``score`` are the evaluation's.
 
+    ``forecast(method, observed, horizon)`` returns the outputs of ``forecast_batched``;
+    ``score_labels(name, outputs, change, windows)``, where given, scores a method's labels
+    under a change (``windows``: the changed windows as scored, scaled back) or returns None.
     ``seed`` draws the random changes (jitter, bone signs, sway...). Returns {change
     name: {'kind', 'methods': {method: score entry}}}, the unchanged split first (as
     'none').
@@ -204,8 +213,12 @@ def run(test_set, methods: Dict[str, object], forecast, score,
                           future=scaled_back(truth, observed, change))
         entries = {}
         for name, method in methods.items():
-            poses = forecast(method, observed, test_set.protocol.future_frames)
-            entries[name], _ = score(scaled_back(poses, observed, change), changed)
+            outputs = forecast(method, observed, test_set.protocol.future_frames)
+            entries[name], _ = score(scaled_back(outputs['poses'], observed, change), changed)
+            labels = None if score_labels is None else score_labels(
+                name, outputs, change, np.concatenate([changed.observed, changed.future], 1))
+            if labels is not None:
+                entries[name]['labels'] = labels
         rows[change.name] = {'kind': change.kind, 'limit': change.limit, 'methods': entries}
         if log is not None:
             log(f'robust: {change.name} done')

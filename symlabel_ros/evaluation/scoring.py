@@ -107,13 +107,18 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
     """Return observed and 1 s forecast label frame accuracy (None without labels)."""
     if truth_labels is None or 'labels' not in outputs or 'observed_labels' not in outputs:
         return None
-    t = test_set.protocol.observed_frames
+    frames = test_set.protocol.observed_frames + outputs['labels'].shape[1]
+    return window_label_scores(outputs, np.stack([
+        truth_labels[w.sequence][w.start:w.start + frames] for w in test_set.windows]),
+        test_set.protocol.observed_frames)
+
+
+def window_label_scores(outputs: Dict[str, np.ndarray], truth: np.ndarray, observed: int):
+    """Score a method's labels against true label ids [N, F] of its windows (``observed`` seen)."""
     seen = outputs['observed_labels']
     ahead = min(int(RATE_HZ), outputs['labels'].shape[1])
-    true_seen = np.stack([truth_labels[w.sequence][w.start + t - seen.shape[1]:w.start + t]
-                          for w in test_set.windows])
-    true_ahead = np.stack([truth_labels[w.sequence][w.start + t:w.start + t + ahead]
-                           for w in test_set.windows])
+    true_seen, true_ahead = truth[:, observed - seen.shape[1]:observed], \
+        truth[:, observed:observed + ahead]
     # "Nothing changes": f_L's label of the last observed frame, repeated.
     scores = metrics.label_forecast_scores(outputs['labels'][:, :ahead], seen[:, -1],
                                            true_ahead, true_seen[:, -1], RATE_HZ)
@@ -123,6 +128,21 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
         'repeat_last_accuracy_1s': round(scores.pop('repeat_last_accuracy'), 4),
         'transitions_1s': scores,
     }
+
+
+def changed_label_scores(method, outputs, windows: np.ndarray, observed: int):
+    """
+    Score labels where a change altered the motion itself (idle, onset), or return None.
+
+    The truth is what the method's scheme reads in each changed window [N, F, 17, 3] alone
+    (schemes that label joints): on the unchanged test windows that agrees with labelling
+    the whole recording on 97 % of the frames, less over a window's last 10 frames.
+    """
+    scheme = getattr(method, 'label_scheme', None)
+    if 'labels' not in outputs or not getattr(scheme, 'from_joints', False):
+        return None
+    truth = np.stack([scheme.label(window) for window in windows])
+    return window_label_scores(outputs, truth, observed)
 
 
 def true_future_labels(method, sequences, test_set: TestSet) -> np.ndarray:
@@ -191,8 +211,16 @@ def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, 
     test_set = TestSet.build(sequences, dataclasses.replace(protocol, name='strided'))
 
     def forecast(method, observed, horizon):
-        return forecast_batched(method, observed, horizon, batch)['poses']
-    rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log, draw)
+        return forecast_batched(method, observed, horizon, batch)
+    truths = {name: ground_truth_labels(method, sequences) for name, method in methods.items()}
+
+    def labels(name, outputs, change, windows):
+        if truths[name] is None or change.keeps_motion:
+            return label_scores(outputs, truths[name], test_set)
+        return changed_label_scores(methods[name], outputs, windows,
+                                    protocol.observed_frames)
+    rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log, draw,
+                          labels)
     report = {
         'protocol': 'robust',
         'description': PROTOCOLS['strided'].description + ', one change at a time',
