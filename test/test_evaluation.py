@@ -232,9 +232,16 @@ def test_a_model_file_through_the_predictor(cmu_root, tmp_path):
     world = report['methods']['symlabel']['world']
     assert len(world) == 6 and np.isfinite(world).all()
     assert set(report['labels']) == {'observed_accuracy', 'forecast_accuracy_1s',
-                                     'repeat_last_accuracy_1s', 'transitions_1s'}
+                                     'repeat_last_accuracy_1s', 'transitions_1s', 'per_action'}
     assert all(0.0 <= report['labels'][k] <= 1.0 for k in
                ('observed_accuracy', 'forecast_accuracy_1s', 'repeat_last_accuracy_1s'))
+    # Each action's scores are those of its windows: weighted by windows, the whole.
+    per_action = report['labels']['per_action']
+    assert set(per_action) == set(report['windows_per_action'])
+    for key in ('observed_accuracy', 'forecast_accuracy_1s', 'repeat_last_accuracy_1s'):
+        whole = sum(per_action[a][key] * n for a, n in report['windows_per_action'].items())
+        assert abs(whole / report['windows'] - report['labels'][key]) < 1e-3, key
+    assert '## Labels per action' in evaluation.markdown(report)
     # The labels oracle: named only, the model's f_G fed the true future labels (none
     # of its own to score); not for the protocols that change the windows.
     rc = evaluation.main(['--data', str(cmu_root), '--protocol', '8', '--json', str(out),
@@ -272,9 +279,9 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert rc == 0
     report = json.loads(out.read_text())
     rows = report['changes']
-    assert list(rows)[0] == 'none' and len(rows) == 17
+    assert list(rows)[0] == 'none' and len(rows) == 18
     assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle',
-                                                      'onset'}
+                                                      'onset', 'rig'}
     plain = rows['none']['methods']['zero_velocity']
     np.testing.assert_allclose(plain['world'], TARGETS['zero_velocity']['world'], atol=0.05)
     ratios = report['ratios_1s']['zero_velocity']
@@ -305,7 +312,8 @@ def test_robust_protocol_scores_the_labels_against_what_the_person_did(test_sequ
     strided = evaluation.evaluate(sequences, evaluation.PROTOCOLS['strided'],
                                   {'symlabel': methods['symlabel']}).report
     labels = {change: row['methods']['symlabel']['labels'] for change, row in rows.items()}
-    assert labels['none'] == strided['labels']
+    whole = {key: value for key, value in strided['labels'].items() if key != 'per_action'}
+    assert labels['none'] == whole
     assert 'labels' not in rows['none']['methods']['zero_velocity']
     # Tracker noise changes what f_L sees, not what the person did: the same true changes.
     truth = labels['none']['transitions_1s']['windows_changing']
@@ -330,6 +338,25 @@ def test_another_draw_changes_the_random_changes_only(cmu_root):
         a, _ = robustness.changed_windows(rows[name], observed, future, seed=0)
         b, _ = robustness.changed_windows(rows[name], observed, future, seed=1)
         assert np.array_equal(a, b) == same, name
+
+
+def test_a_whole_rig_changes_the_person_and_what_the_tracker_sees(cmu_root, h36m_skeleton):
+    from symlabel_ros.evaluation import robustness
+    windows = np.stack([s.joints[:100] for s in dataset.load_cmu(cmu_root, 'test')
+                        if len(s.joints) >= 100][:4])
+    observed, future = windows[:, :50], windows[:, 50:]
+    (rig,) = [c for c in robustness.transforms(str(h36m_skeleton)) if c.kind == 'rig']
+    assert 'H3.6M S1 body' in rig.name
+    seen, truth = robustness.changed_windows(rig, observed, future)
+    # The body, the tilt and the floor are the person's: the truth has them too ...
+    assert truth[..., 2].min() > future[..., 2].min() + 0.7
+    assert np.abs(seen[..., 2].mean() - observed[..., 2].mean()) > 0.7
+
+    def bend(x):
+        return np.linalg.norm(np.diff(x, 2, axis=1), axis=-1).mean()
+    # ... the tracker's jitter is only on what the method sees.
+    assert bend(seen) > 5.0 * bend(observed) and bend(truth) < 2.0 * bend(future)
+    assert robustness.transforms()[-1].steps[0].name == 'each bone +-15 %'  # no H3.6M
 
 
 def test_labels_against_ablation_over_seeds(tmp_path, capsys):

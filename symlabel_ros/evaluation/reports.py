@@ -51,32 +51,47 @@ def robust_markdown(report: Dict) -> str:
     return '\n'.join(out)
 
 
+LABEL_COLUMNS = ['observed', 'forecast 0-1 s', 'repeat last', 'windows changing', 'recall',
+                 'precision', 'false alarms']
+
+
+def _label_cells(scores: Dict, lead: bool = False) -> List[float]:
+    """Cells of LABEL_COLUMNS (after 'repeat last' the forecast's lead over it if ``lead``)."""
+    change = scores['transitions_1s']
+    accuracy = [scores['observed_accuracy'], scores['forecast_accuracy_1s'],
+                scores['repeat_last_accuracy_1s']]
+    if lead:
+        accuracy.append(scores['forecast_accuracy_1s'] - scores['repeat_last_accuracy_1s'])
+    return accuracy + [_or_nan(change.get(key)) for key in
+                       ('windows_changing', 'recall', 'precision', 'false_alarms')]
+
+
+def _labels_per_action(labelled: Dict) -> List[str]:
+    """Tabulate the label scores over each action's windows (reports that have them)."""
+    rows = sorted(((action, name), _label_cells(v)) for name, scores in labelled.items()
+                  for action, v in scores.get('per_action', {}).items())
+    if not rows:
+        return []
+    return ['## Labels per action', ''] + _table(rows, ['action', 'method'], LABEL_COLUMNS,
+                                                 digits=3) + ['']
+
+
 def _robust_labels(rows: Dict, names: Sequence[str]) -> List[str]:
     """Tabulate the label forecaster under each change: does it beat repeating the last label."""
-    scored = [((change, name), row['methods'][name]['labels'])
-              for change, row in rows.items() for name in names
-              if 'labels' in row['methods'][name]]
-    if not scored:
+    table = [((change, name), _label_cells(row['methods'][name]['labels'], lead=True))
+             for change, row in rows.items() for name in names
+             if 'labels' in row['methods'][name]]
+    if not table:
         return []
-    out = ['## The labels under each change', '',
-           'Frame accuracy of the observed labels and of the forecast over 0-1 s, beside '
-           "repeating the method's last observed label, and the forecast's lead; recall and "
-           'precision of the changes the forecast announces within 1 s, and the share of the '
-           'windows without a change that announce one (false alarms). The truth is the '
-           'label of the unchanged motion; where the change alters the motion (idle, '
-           'onset), what the scheme reads in the changed window.', '']
-    table = []
-    for keys, v in scored:
-        change = v['transitions_1s']
-        table.append((keys, [v['observed_accuracy'], v['forecast_accuracy_1s'],
-                             v['repeat_last_accuracy_1s'],
-                             v['forecast_accuracy_1s'] - v['repeat_last_accuracy_1s'],
-                             _or_nan(change['windows_changing']), _or_nan(change['recall']),
-                             _or_nan(change['precision']), _or_nan(change['false_alarms'])]))
-    out += _table(table, ['change', 'method'],
-                  ['observed', 'forecast 0-1 s', 'repeat last', 'lead',
-                   'windows changing', 'recall', 'precision', 'false alarms'], digits=3)
-    return out + ['']
+    return ['## The labels under each change', '',
+            'Frame accuracy of the observed labels and of the forecast over 0-1 s, beside '
+            "repeating the method's last observed label, and the forecast's lead; recall and "
+            'precision of the changes the forecast announces within 1 s, and the share of the '
+            'windows without a change that announce one (false alarms). The truth is the '
+            'label of the unchanged motion; where the change alters the motion (idle, '
+            'onset), what the scheme reads in the changed window.', ''] + _table(
+        table, ['change', 'method'], LABEL_COLUMNS[:3] + ['lead'] + LABEL_COLUMNS[3:],
+        digits=3) + ['']
 
 
 def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequence[str],
@@ -139,21 +154,13 @@ def markdown(report: Dict) -> str:
                 'changes the forecast announces, the share of the windows without a change '
                 'that announce one (false alarms), the median timing error of the first '
                 'change and the edit distance of the collapsed label sequences.', '']
-        rows = []
-        for name, v in labelled.items():
-            change = v['transitions_1s']
-            rows.append(((name,), [v['observed_accuracy'], v['forecast_accuracy_1s'],
-                                   v['repeat_last_accuracy_1s'],
-                                   _or_nan(change['windows_changing']),
-                                   _or_nan(change['recall']), _or_nan(change['precision']),
-                                   _or_nan(change.get('false_alarms')),
-                                   _or_nan(change['timing_error_s']),
-                                   _or_nan(change['edit_distance'])]))
-        out += _table(rows, ['method'], ['observed', 'forecast 0-1 s', 'repeat last',
-                                         'windows changing', 'recall', 'precision',
-                                         'false alarms', 'timing error (s)', 'edit distance'],
+        rows = [((name,), _label_cells(v) + [_or_nan(v['transitions_1s'][key]) for key in
+                                             ('timing_error_s', 'edit_distance')])
+                for name, v in labelled.items()]
+        out += _table(rows, ['method'], LABEL_COLUMNS + ['timing error (s)', 'edit distance'],
                       digits=3)
         out.append('')
+        out += _labels_per_action(labelled)
     if report.get('skipped'):
         out += ['Skipped: ' + '; '.join(f'{n} ({why})'
                                         for n, why in report['skipped'].items()), '']

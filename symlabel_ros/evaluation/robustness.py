@@ -9,14 +9,16 @@ change at a time (``TRANSFORMS``): the floor moved, the frame moved and turned, 
 tilted sensor, smaller and larger bodies, other bone lengths, the Human3.6M S1 body,
 other trackers' joint placement, tracker jitter, a 30 Hz tracker with jittered stamps,
 dropped frames, people standing idle (through white and through slowly varying tracker
-error) and people who have just started to move. Every method forecasts every changed
-window; each row is scored as the strided protocol is, beside the unchanged split.
+error) and people who have just started to move; then another rig and person, the
+body, placement, tilt, floor and tracker changes all at once. Every method forecasts
+every changed window; each row is scored as the strided protocol is, beside the
+unchanged split.
 Errors of scaled bodies are scaled back, so that a body 0.7 times the size counts at
 the reference size.
 """
 
 from dataclasses import dataclass, replace
-from typing import Callable, Dict, Optional, Sequence
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -36,15 +38,17 @@ class Change:
     ``input_only`` changes only what the method observes (the truth stays clean);
     ``scale`` is the factor the change scales bodies by (errors are divided by it);
     ``limit`` the largest ratio of the 1 s error to the unchanged split's that the
-    generalisation issue allows (None: reported, no target).
+    generalisation issue allows (None: reported, no target). ``steps``: changes made one
+    after the other (a whole rig), the person's first, then the tracker's input-only ones.
     """
 
     name: str
     apply: Callable
     input_only: bool = False
     scale: float = 1.0
-    kind: str = 'body'       # frame, body, noise, idle or onset
+    kind: str = 'body'       # frame, body, noise, idle, onset or rig
     limit: Optional[float] = None
+    steps: Tuple['Change', ...] = ()
 
     @property
     def keeps_motion(self) -> bool:
@@ -171,17 +175,35 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
     ]
     if h36m_skeleton:
         out.insert(7, Change('H3.6M S1 body', _h36m_body(h36m_skeleton)))
-    return out
+    return out + [_rig(out)]
+
+
+def _rig(changes: Sequence[Change]) -> Change:
+    """Another rig and person at once: a body, joint placement, tilt, floor, 30 Hz, jitter."""
+    named = {change.name: change for change in changes}
+    person = named.get('H3.6M S1 body', named['each bone +-15 %'])
+    steps = tuple(named[name] for name in (
+        'joint placement (3 cm)', 'tilted 5 deg', 'floor +1.0 m', 'jitter 15 mm (history)',
+        '30 Hz input, 5 ms stamp jitter'))
+    return Change(f'all at once ({person.name}, 3 cm placement, 5 deg tilt, floor +1 m, '
+                  '15 mm jitter, 30 Hz)', lambda w, o, r: w, kind='rig',
+                  steps=(person,) + steps)
 
 
 def changed_windows(change: Change, observed: np.ndarray, future: np.ndarray,
                     seed: int = SEED):
     """Apply a change to test windows: (observed, future) as the method and score see them."""
-    windows = np.concatenate([observed, future], axis=1)
-    changed = change.apply(windows, observed.shape[1], np.random.default_rng(seed))
-    t = observed.shape[1]
-    truth = windows[:, t:] if change.input_only else changed[:, t:]
-    return changed[:, :t], truth
+    t, rng = observed.shape[1], np.random.default_rng(seed)
+    steps = change.steps or (change,)
+    truth = np.concatenate([observed, future], axis=1)
+    for step in steps:      # what the person does, where: the truth changes too
+        if not step.input_only:
+            truth = step.apply(truth, t, rng)
+    seen = truth
+    for step in steps:      # what the tracker makes of it
+        if step.input_only:
+            seen = step.apply(seen, t, rng)
+    return seen[:, :t], truth[:, t:]
 
 
 def scaled_back(joints: np.ndarray, observed: np.ndarray, change: Change) -> np.ndarray:

@@ -103,14 +103,27 @@ def _npss_range(pred: np.ndarray, truth: np.ndarray, seconds: Tuple[float, float
     return metrics.npss(pred[:, lo:hi], truth[:, lo:hi])
 
 
-def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet):
-    """Return observed and 1 s forecast label frame accuracy (None without labels)."""
+def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet,
+                 per_action: bool = False):
+    """
+    Return observed and 1 s forecast label frame accuracy (None without labels).
+
+    ``per_action`` adds the same scores over each action's windows ('per_action').
+    """
     if truth_labels is None or 'labels' not in outputs or 'observed_labels' not in outputs:
         return None
     frames = test_set.protocol.observed_frames + outputs['labels'].shape[1]
-    return window_label_scores(outputs, np.stack([
-        truth_labels[w.sequence][w.start:w.start + frames] for w in test_set.windows]),
-        test_set.protocol.observed_frames)
+    truth = np.stack([truth_labels[w.sequence][w.start:w.start + frames]
+                      for w in test_set.windows])
+    observed = test_set.protocol.observed_frames
+    scores = window_label_scores(outputs, truth, observed)
+    if per_action:
+        scores['per_action'] = {
+            action: window_label_scores({k: v[test_set.actions == action]
+                                         for k, v in outputs.items()},
+                                        truth[test_set.actions == action], observed)
+            for action in test_set.action_names}
+    return scores
 
 
 def window_label_scores(outputs: Dict[str, np.ndarray], truth: np.ndarray, observed: int):
@@ -192,7 +205,7 @@ def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
         entry, curves = score(outputs['poses'], test_set)
         # The oracle's labels are the truth: nothing to score.
         labels = None if true_labels is not None else label_scores(
-            outputs, ground_truth_labels(method, sequences), test_set)
+            outputs, ground_truth_labels(method, sequences), test_set, per_action=True)
         if labels is not None:
             entry['labels'] = labels
             if name == MODEL_METHOD:
@@ -223,7 +236,8 @@ def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, 
                           labels)
     report = {
         'protocol': 'robust',
-        'description': PROTOCOLS['strided'].description + ', one change at a time',
+        'description': (PROTOCOLS['strided'].description
+                        + ', one change at a time, then a whole rig at once'),
         'scale': SCALE_NOTE, 'units': 'mm', 'rate_hz': RATE_HZ,
         'horizons_ms': list(protocol.horizons_ms), 'windows': len(test_set.windows),
         'draw': draw,
