@@ -324,7 +324,9 @@ def test_robust_protocol_scores_the_labels_against_what_the_person_did(test_sequ
     assert labels['idle (held pose, 5 mm sway)']['transitions_1s']['windows_changing'] == 0.0
     text = evaluation.robust_markdown(evaluation.evaluate_robust(sequences[:1], methods))
     assert '## The labels under each change' in text
-    assert '| idle (held pose, 5 mm sway) | symlabel |' in text
+    idle = next(line for line in text.split('## The labels under each change')[1].splitlines()
+                if line.startswith('| idle (held pose, 5 mm sway) | symlabel |'))
+    assert '| - |' in idle and 'nan' not in text    # no change to recall: nothing to score
 
 
 def test_another_draw_changes_the_random_changes_only(cmu_root):

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The Markdown reports of an evaluation and of the robust protocol."""
 
+import math
 from typing import Dict, List, Sequence, Tuple
 
 
@@ -96,9 +97,11 @@ def _robust_labels(rows: Dict, names: Sequence[str]) -> List[str]:
 
 def _table(rows: Sequence[Tuple[Sequence[str], Sequence[float]]], heads: Sequence[str],
            columns: Sequence[str], digits: int = 1) -> List[str]:
+    """Tabulate rows of (keys, values); a value with nothing to score (NaN) shows as '-'."""
+    def cell(value: float) -> str:
+        return '-' if math.isnan(value) else f'{value:.{digits}f}'
     return markdown_table(list(heads) + list(columns),
-                          [list(keys) + [f'{v:.{digits}f}' for v in values]
-                           for keys, values in rows],
+                          [list(keys) + [cell(v) for v in values] for keys, values in rows],
                           'l' * len(heads) + 'r' * len(columns))
 
 
