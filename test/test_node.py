@@ -374,6 +374,37 @@ def test_ctrl_c_at_any_moment_of_start_up_ends_without_a_traceback(delay):
         assert process.returncode == 0 and 'forecasting' in output
 
 
+def test_ctrl_c_inside_an_extension_module_import_ends_quietly(monkeypatch, capsys):
+    """The handler's exit inside rclpy's pybind11 import comes as an ImportError: still quiet."""
+    from symlabel_ros.ros import node_main
+
+    def interrupted_import():
+        try:
+            node_main._interrupted(signal.SIGINT, None)   # Ctrl-C during the import
+        except SystemExit as stop:
+            raise ImportError('initialization failed') from stop
+    monkeypatch.setattr(node_main, '_load_node', interrupted_import)
+    monkeypatch.setitem(node_main._interrupt, 'received', False)
+    try:
+        with pytest.raises(SystemExit) as stop:
+            node_main.main([])
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    assert stop.value.code == node_main.EXIT_CANNOT_START and stop.value.__cause__ is None
+    assert 'cannot start: interrupted' in capsys.readouterr().err
+    # Without Ctrl-C an import error is the error it is.
+    monkeypatch.setitem(node_main._interrupt, 'received', False)
+
+    def broken_import():
+        raise ImportError('no rclpy')
+    monkeypatch.setattr(node_main, '_load_node', broken_import)
+    try:
+        with pytest.raises(ImportError, match='no rclpy'):
+            node_main.main([])
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def _interrupting(ticks, process, at: int):
     """Yield the ticks, with one SIGINT (as Ctrl-C sends it) to ``process`` before tick ``at``."""
     for i, batch in enumerate(ticks):
