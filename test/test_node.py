@@ -13,6 +13,7 @@ from pathlib import Path
 import re
 import signal
 import subprocess
+import sys
 import time
 from types import SimpleNamespace
 
@@ -374,35 +375,25 @@ def test_ctrl_c_at_any_moment_of_start_up_ends_without_a_traceback(delay):
         assert process.returncode == 0 and 'forecasting' in output
 
 
-def test_ctrl_c_inside_an_extension_module_import_ends_quietly(monkeypatch, capsys):
-    """The handler's exit inside rclpy's pybind11 import comes as an ImportError: still quiet."""
-    from symlabel_ros.ros import node_main
+def test_ctrl_c_during_the_imports_ends_the_process_without_raising():
+    """
+    Nothing can catch or convert the start-up handler's exit.
 
-    def interrupted_import():
-        try:
-            node_main._interrupted(signal.SIGINT, None)   # Ctrl-C during the import
-        except SystemExit as stop:
-            raise ImportError('initialization failed') from stop
-    monkeypatch.setattr(node_main, '_load_node', interrupted_import)
-    monkeypatch.setitem(node_main._interrupt, 'received', False)
-    try:
-        with pytest.raises(SystemExit) as stop:
-            node_main.main([])
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-    assert stop.value.code == node_main.EXIT_CANNOT_START and stop.value.__cause__ is None
-    assert 'cannot start: interrupted' in capsys.readouterr().err
-    # Without Ctrl-C an import error is the error it is.
-    monkeypatch.setitem(node_main._interrupt, 'received', False)
-
-    def broken_import():
-        raise ImportError('no rclpy')
-    monkeypatch.setattr(node_main, '_load_node', broken_import)
-    try:
-        with pytest.raises(ImportError, match='no rclpy'):
-            node_main.main([])
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    Raised inside an extension module's initialisation, an exit became rclpy's ImportError
+    (a traceback) or, thrown through torch's C++ frames, an abort (SIGABRT).
+    """
+    code = ('import os, signal, time\n'
+            'from symlabel_ros.ros import node_main\n'
+            'signal.signal(signal.SIGINT, node_main._interrupted)\n'
+            'try:\n'
+            '    os.kill(os.getpid(), signal.SIGINT)\n'
+            '    time.sleep(10)\n'
+            'except BaseException as error:\n'
+            '    print("caught", type(error).__name__)\n')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=START_TIMEOUT)
+    assert done.returncode == 1 and 'caught' not in done.stdout, done.stdout
+    assert done.stderr.strip() == '[FATAL] [symlabel]: cannot start: interrupted'
 
 
 def _interrupting(ticks, process, at: int):
