@@ -308,7 +308,8 @@ def test_robust_protocol_scores_the_labels_against_what_the_person_did(test_sequ
         pytest.skip('bundled weights models/default.pt not there yet')
     methods, _ = evaluation.build_methods(['symlabel', 'zero_velocity'])
     sequences = test_sequences[:3]
-    rows = evaluation.evaluate_robust(sequences, methods)['changes']
+    report = evaluation.evaluate_robust(sequences, methods)
+    rows = report['changes']
     strided = evaluation.evaluate(sequences, evaluation.PROTOCOLS['strided'],
                                   {'symlabel': methods['symlabel']}).report
     labels = {change: row['methods']['symlabel']['labels'] for change, row in rows.items()}
@@ -322,7 +323,7 @@ def test_robust_protocol_scores_the_labels_against_what_the_person_did(test_sequ
         assert labels[change]['transitions_1s']['windows_changing'] == truth, change
     # Where the change is the motion, the truth is the changed motion's: one held pose.
     assert labels['idle (held pose, 5 mm sway)']['transitions_1s']['windows_changing'] == 0.0
-    text = evaluation.robust_markdown(evaluation.evaluate_robust(sequences[:1], methods))
+    text = evaluation.robust_markdown(report)
     assert '## The labels under each change' in text
     idle = next(line for line in text.split('## The labels under each change')[1].splitlines()
                 if line.startswith('| idle (held pose, 5 mm sway) | symlabel |'))

@@ -38,8 +38,9 @@ class Change:
     ``input_only`` changes only what the method observes (the truth stays clean);
     ``scale`` is the factor the change scales bodies by (errors are divided by it);
     ``limit`` the largest ratio of the 1 s error to the unchanged split's that the
-    generalisation issue allows (None: reported, no target). ``steps``: changes made one
-    after the other (a whole rig), the person's first, then the tracker's input-only ones.
+    generalisation issue allows (None: reported, no target). ``steps``: the changes
+    ``apply`` makes one after the other (a whole rig), the person's first, then the
+    tracker's input-only ones, which the truth does not get.
     """
 
     name: str
@@ -185,9 +186,18 @@ def _rig(changes: Sequence[Change]) -> Change:
     steps = tuple(named[name] for name in (
         'joint placement (3 cm)', 'tilted 5 deg', 'floor +1.0 m', 'jitter 15 mm (history)',
         '30 Hz input, 5 ms stamp jitter'))
+    steps = (person,) + steps
     return Change(f'all at once ({person.name}, 3 cm placement, 5 deg tilt, floor +1 m, '
-                  '15 mm jitter, 30 Hz)', lambda w, o, r: w, kind='rig',
-                  steps=(person,) + steps)
+                  '15 mm jitter, 30 Hz)', _in_turn(steps), kind='rig', steps=steps)
+
+
+def _in_turn(steps: Sequence[Change]) -> Callable:
+    """Apply the changes one after the other: the windows as the method sees them."""
+    def apply(windows, observed, rng):
+        for step in steps:
+            windows = step.apply(windows, observed, rng)
+        return windows
+    return apply
 
 
 def changed_windows(change: Change, observed: np.ndarray, future: np.ndarray,
@@ -195,15 +205,12 @@ def changed_windows(change: Change, observed: np.ndarray, future: np.ndarray,
     """Apply a change to test windows: (observed, future) as the method and score see them."""
     t, rng = observed.shape[1], np.random.default_rng(seed)
     steps = change.steps or (change,)
-    truth = np.concatenate([observed, future], axis=1)
-    for step in steps:      # what the person does, where: the truth changes too
-        if not step.input_only:
-            truth = step.apply(truth, t, rng)
-    seen = truth
-    for step in steps:      # what the tracker makes of it
-        if step.input_only:
-            seen = step.apply(seen, t, rng)
-    return seen[:, :t], truth[:, t:]
+    # What the person does and where changes the truth too; what the tracker makes of it
+    # only what the method sees.
+    person = _in_turn([step for step in steps if not step.input_only])
+    tracker = _in_turn([step for step in steps if step.input_only])
+    truth = person(np.concatenate([observed, future], axis=1), t, rng)
+    return tracker(truth, t, rng)[:, :t], truth[:, t:]
 
 
 def scaled_back(joints: np.ndarray, observed: np.ndarray, change: Change) -> np.ndarray:

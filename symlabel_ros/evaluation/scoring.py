@@ -110,20 +110,30 @@ def label_scores(outputs: Dict[str, np.ndarray], truth_labels, test_set: TestSet
 
     ``per_action`` adds the same scores over each action's windows ('per_action').
     """
-    if truth_labels is None or 'labels' not in outputs or 'observed_labels' not in outputs:
+    truth = window_truth(truth_labels, test_set)
+    if truth is None or not _has_labels(outputs):
         return None
-    frames = test_set.protocol.observed_frames + outputs['labels'].shape[1]
-    truth = np.stack([truth_labels[w.sequence][w.start:w.start + frames]
-                      for w in test_set.windows])
     observed = test_set.protocol.observed_frames
     scores = window_label_scores(outputs, truth, observed)
     if per_action:
-        scores['per_action'] = {
-            action: window_label_scores({k: v[test_set.actions == action]
-                                         for k, v in outputs.items()},
-                                        truth[test_set.actions == action], observed)
-            for action in test_set.action_names}
+        scores['per_action'] = {}
+        for action in test_set.action_names:
+            mine = test_set.actions == action
+            scores['per_action'][action] = window_label_scores(
+                {k: v[mine] for k, v in outputs.items()}, truth[mine], observed)
     return scores
+
+
+def window_truth(truth_labels, test_set: TestSet) -> Optional[np.ndarray]:
+    """Each window's true label ids [N, observed + future] from per-sequence ids, or None."""
+    if truth_labels is None:
+        return None
+    return np.stack([truth_labels[w.sequence][w.start:w.start + test_set.protocol.length]
+                     for w in test_set.windows])
+
+
+def _has_labels(outputs: Dict[str, np.ndarray]) -> bool:
+    return 'labels' in outputs and 'observed_labels' in outputs
 
 
 def window_label_scores(outputs: Dict[str, np.ndarray], truth: np.ndarray, observed: int):
@@ -143,19 +153,18 @@ def window_label_scores(outputs: Dict[str, np.ndarray], truth: np.ndarray, obser
     }
 
 
-def changed_label_scores(method, outputs, windows: np.ndarray, observed: int):
+def changed_truth(method, windows: np.ndarray) -> Optional[np.ndarray]:
     """
-    Score labels where a change altered the motion itself (idle, onset), or return None.
+    Return true label ids [N, F] where a change altered the motion (idle, onset), or None.
 
-    The truth is what the method's scheme reads in each changed window [N, F, 17, 3] alone
-    (schemes that label joints): on the unchanged test windows that agrees with labelling
-    the whole recording on 97 % of the frames, less over a window's last 10 frames.
+    What the method's scheme reads in each changed window [N, F, 17, 3] alone (schemes
+    that label joints): close to labelling the whole recording, less so over a window's
+    last frames, where the rules lack the frames after.
     """
     scheme = getattr(method, 'label_scheme', None)
-    if 'labels' not in outputs or not getattr(scheme, 'from_joints', False):
+    if not getattr(scheme, 'from_joints', False):
         return None
-    truth = np.stack([scheme.label(window) for window in windows])
-    return window_label_scores(outputs, truth, observed)
+    return np.stack([scheme.label(window) for window in windows])
 
 
 def true_future_labels(method, sequences, test_set: TestSet) -> np.ndarray:
@@ -225,13 +234,15 @@ def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, 
 
     def forecast(method, observed, horizon):
         return forecast_batched(method, observed, horizon, batch)
-    truths = {name: ground_truth_labels(method, sequences) for name, method in methods.items()}
+    # What the person did, per method's scheme: once, for every change that keeps it.
+    truths = {name: window_truth(ground_truth_labels(method, sequences), test_set)
+              for name, method in methods.items()}
 
     def labels(name, outputs, change, windows):
-        if truths[name] is None or change.keeps_motion:
-            return label_scores(outputs, truths[name], test_set)
-        return changed_label_scores(methods[name], outputs, windows,
-                                    protocol.observed_frames)
+        truth = truths[name] if change.keeps_motion else changed_truth(methods[name], windows)
+        if truth is None or not _has_labels(outputs):
+            return None
+        return window_label_scores(outputs, truth, protocol.observed_frames)
     rows = robustness.run(test_set, methods, forecast, score, h36m_skeleton, log, draw,
                           labels)
     report = {
