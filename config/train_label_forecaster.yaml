@@ -2,7 +2,7 @@
 # again on top of a model file, f_L, e_L, e_P and f_G frozen; the label scheme, sizes,
 # history and warm-up come from that file. Flags override these fields. `make train`
 # runs it after config/train.yaml; the shipped weights started from those of commit
-# 54a96b7 (README, Model). A file that went through the stage once is refused.
+# 54a96b7 (docs/MODEL.md). A file that went through the stage once is refused.
 stage: label_forecaster
 init: symlabel_ros/models/default.pt
 data: ../shared/data/cmu_mocap
@@ -31,7 +31,7 @@ jitter_share: 0.25
 idle_share: 0.1
 idle_sway_m: 0.005
 # What f_F learns from, chosen among the variants fine-tuned on the train files and
-# compared on the validation files (README, Model): f_L's labels as at inference, the
+# compared on the validation files (docs/MODEL.md): f_L's labels as at inference, the
 # decoder fed its own argmax in every window, windows with a label change weighted 2.
 forecaster_past: labeler
 forecaster_free_share: 1.0

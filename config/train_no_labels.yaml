@@ -25,7 +25,7 @@ predicted_label_share: 0.0  # f_G sees no labels here: the share would change no
 # person frame), each bone +-15 %, hip / shoulder / spine / head points moved by about
 # 2.5 cm as other trackers place them, tilts up to 5 degrees, tracker noise up to 20 mm
 # on the observed frames of a quarter of the windows (half: 216.6 against 211.0 mm at 1 s
-# on validation, README "Tried on the validation files"), and 10 % of windows people
+# on validation, docs/MODEL.md, "Tried on the validation files"), and 10 % of windows people
 # standing idle.
 body_scale_range: [0.6, 1.2]
 bone_scale: 0.15
@@ -40,7 +40,7 @@ idle_sway_m: 0.005
 train_on_validation: true
 # An exponential moving average of the weights is validated and shipped instead of the
 # last step's weights: validation mean 105.9 vs 106.2 mm at the last epoch, 105.5 vs 106.2 at the
-# best ones (train files only; README, Model).
+# best ones (train files only; docs/MODEL.md).
 weight_average_decay: 0.999
 seed: 0
 threads: 1           # two runs (with and without labels) share the 2 cores

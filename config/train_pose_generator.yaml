@@ -10,7 +10,7 @@ checkpoint: checkpoints/pose_generator.pt
 history: 50
 future: 50
 batch_size: 64
-# 12 epochs at 3e-4, chosen on validation over 4 epochs at 1e-4 (README, Model: the pose
+# 12 epochs at 3e-4, chosen on validation over 4 epochs at 1e-4 (docs/MODEL.md: the pose
 # generator).
 adam_epochs: 12
 sgd_epochs: 0
@@ -35,7 +35,7 @@ idle_sway_m: 0.005
 predicted_label_share: 1.0
 # ... as distributions (the softmax of f_L and f_F), not one-hot: chosen on validation
 # over two seeds of this stage, better under every body change of the robust protocol
-# (each bone +-15 %: 211.2 against 217.3 mm at 1 s; README, Model: the pose generator).
+# (each bone +-15 %: 211.2 against 217.3 mm at 1 s; docs/MODEL.md: the pose generator).
 # The ablation's f_G takes no labels: the setting changes nothing there.
 soft_labels: true
 train_on_validation: true

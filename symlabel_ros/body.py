@@ -72,7 +72,7 @@ REFERENCE_BONES = _symmetric([0.1409, 0.4283, 0.4073, 0.1426, 0.4286, 0.4113, 0.
 # speed and pelvis height go with the legs, and trackers and rigs place the hip, spine,
 # neck and shoulder points very differently (Human3.6M's spine is twice CMU's, its legs
 # 1.07 times): with the spine in the sum that body's paths were scaled as if it were
-# 1.15 times CMU's. Legs alone were chosen on the validation files (README: real people).
+# 1.15 times CMU's. Legs alone were chosen on the validation files (docs/MODEL.md: real people).
 _SIZE_BONES = np.array([i for i, (p, c) in enumerate(BONES)
                         if c in (JOINT_INDEX[n] for n in ('r_knee', 'r_ankle', 'l_knee',
                                                           'l_ankle'))])
@@ -268,7 +268,7 @@ def _capped_path(path: np.ndarray, observed: np.ndarray) -> np.ndarray:
 # STILL_M. People who have just set off have not gone that far yet; they are told by
 # their departure: now lies outside the cloud of where they were before, by LEAVING_M
 # (held) to LEFT_M (the network's), while the now of a swaying or drifting person lies
-# within it. Both pairs were chosen on the validation files (README: people standing
+# within it. Both pairs were chosen on the validation files (docs/MODEL.md: people standing
 # still and people setting off).
 STILL_M, MOVING_M = 0.05, 0.08
 LEAVING_M, LEFT_M = 0.02, 0.06
@@ -341,7 +341,7 @@ def stillness_gate(history: np.ndarray) -> np.ndarray:
 # deviation per coordinate), not at all from NOISE_HIGH_M on. Where it is not trusted,
 # the forecast starts from the pose smoothed over the last SMOOTH_FIT_FRAMES (a quadratic
 # fit, read at the last frame) instead of the noisy last one. Chosen on the validation
-# files, clean and under 3-20 mm of jitter (README, Model: the first frames).
+# files, clean and under 3-20 mm of jitter (docs/MODEL.md: the first frames).
 VELOCITY_FRAMES = 3
 VELOCITY_S = 0.1
 NOISE_LOW_M, NOISE_HIGH_M = 0.002, 0.008
@@ -379,7 +379,7 @@ def tracker_noise(history: np.ndarray) -> np.ndarray:
 # jitter its 1 s error grew by a tenth. So the network sees the history smoothed as far as
 # the velocity is not trusted (not at all for clean histories): each frame replaced by a
 # quadratic fit over DENOISE_FRAMES around it (the ends: the first or last such frames).
-# Chosen on the validation files over 7 and 9 frames (README, Model: the first frames).
+# Chosen on the validation files over 7 and 9 frames (docs/MODEL.md: the first frames).
 DENOISE_FRAMES = 5
 
 

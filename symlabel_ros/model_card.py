@@ -322,7 +322,7 @@ def _over_seeds(seed_jsons) -> str:
         return '## Labels against no labels over seeds\nNot evaluated (no results/seeds/).'
     runs = seeds.read_runs([Path(p) for p in seed_jsons])
     return ('## Labels against no labels over seeds\nThe model and its ablation trained '
-            'identically with several seeds (README, Model: labels against no labels over '
+            'identically with several seeds (docs/MODEL.md: labels against no labels over '
             'seeds), each pair evaluated on the test split; a gain counts only where every '
             'seed agrees on its sign (`python -m symlabel_ros.evaluation.seeds '
             'results/eval.json results/eval_long.json results/seeds/*.json`: seed 0 is the '
@@ -335,10 +335,11 @@ def _sweeps(warmup_jsons, cluster_jsons) -> str:
     parts = ["## The paper's warm-up and clusters over seeds"]
     for title, runs, command in (
             ('Warm-up w, each trained with its w (every w from its own runs, the bundled '
-             "w included, all trained with the configuration of the sweep's time: README, "
-             'Model: the warm-up w)', warmup_jsons, 'results/warmup/*.json'),
-            ('Label clusters k (k-means labels, train files only, a short schedule: README, '
-             'Model: labels worth forecasting)', cluster_jsons, 'results/clusters/*.json')):
+             "w included, all trained with the configuration of the sweep's time: "
+             'docs/MODEL.md: the warm-up w)', warmup_jsons, 'results/warmup/*.json'),
+            ('Label clusters k (k-means labels, train files only, a short schedule: '
+             'docs/MODEL.md: labels worth forecasting)', cluster_jsons,
+             'results/clusters/*.json')):
         if not runs:
             parts.append(f'{title}: not evaluated.')
             continue

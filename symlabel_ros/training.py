@@ -85,7 +85,7 @@ class TrainConfig:
     # Share of windows whose f_G is fed no information in its labels: a uniform
     # distribution over the labels on every frame (past and future), so that it learns
     # to carry the pose from the poses too and cannot lean on the labels alone (tried in
-    # the pose_generator stage, not kept: README, the pose generator).
+    # the pose_generator stage, not kept: docs/MODEL.md: the pose generator).
     label_dropout: float = 0.0
     # pose_generator stage: a model file without labels whose f_G (e_P, the cell, the
     # head) the stage starts from, the labels wired in at zero (PoseGenerator.graft), so

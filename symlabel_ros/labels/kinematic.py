@@ -228,12 +228,13 @@ def _flights(f: Dict[str, np.ndarray]) -> Tuple[np.ndarray, np.ndarray]:
     return flight, lift
 
 
-def _raw_kinematic(f: Dict[str, np.ndarray]) -> np.ndarray:
+def _raw_kinematic(f: Dict[str, np.ndarray], flights: Tuple[np.ndarray, np.ndarray]
+                   ) -> np.ndarray:
     t = THRESHOLDS
     n = len(f['speed'])
     # A jump: a flight phase with a fast vertical hip motion (take-off or landing) near;
     # other flight phases (running has little vertical hip motion) support running.
-    flight, lift = _flights(f)
+    flight, lift = flights
     speed = f['speed']
     run_flight = _dilate(flight & ~lift, _half(t['run_flight_window_s']))
     running = (speed >= t['run_speed']) | (run_flight & (speed >= t['run_flight_speed']))
@@ -380,7 +381,8 @@ def kinematic_labels(joints: np.ndarray) -> np.ndarray:
     shorter than 0.2 s (10 frames) take the label of their longer neighbour (two
     passes). All thresholds live in ``THRESHOLDS``.
     """
-    return _smoothed(_raw_kinematic(kinematic_features(joints)))
+    features = kinematic_features(joints)
+    return _smoothed(_raw_kinematic(features, _flights(features)))
 
 
 def _smoothed(raw: np.ndarray) -> np.ndarray:
@@ -390,9 +392,10 @@ def _smoothed(raw: np.ndarray) -> np.ndarray:
     return _jump_postures(merge_short_segments(smoothed, _frames(t['min_segment_s'])))
 
 
-def _travelling(f: Dict[str, np.ndarray], frames: np.ndarray) -> np.ndarray:
+def _travelling(f: Dict[str, np.ndarray], flights: Tuple[np.ndarray, np.ndarray],
+                frames: np.ndarray) -> np.ndarray:
     """Whether the jump flight nearest each of ``frames`` carries the hip >= jump_travel L."""
-    flight, lift = _flights(f)
+    flight, lift = flights
     starts, ends = segment_bounds(flight & lift)
     jumps = (flight & lift)[starts]
     starts, ends = starts[jumps], ends[jumps] - 1
@@ -430,7 +433,8 @@ def gait_jump_labels(joints: np.ndarray) -> np.ndarray:
 
 def _split_labels(joints: np.ndarray, jumps: bool) -> np.ndarray:
     features = kinematic_features(joints)
-    labels = _smoothed(_raw_kinematic(features))
+    flights = _flights(features)
+    labels = _smoothed(_raw_kinematic(features, flights))
     out = (_GAIT_JUMP_ID if jumps else _GAIT_ID)[labels]
     right = (features['left_ahead'] < 0.0).astype(np.int64)
     shortest = _frames(THRESHOLDS['min_segment_s'])
@@ -439,5 +443,6 @@ def _split_labels(joints: np.ndarray, jumps: bool) -> np.ndarray:
             out[start:end] += merge_short_segments(right[start:end], shortest)
     if jumps:
         jumping = np.flatnonzero(labels == KINEMATIC_INDEX['jumping'])
-        out[jumping] += _travelling(features, jumping)   # in place's id, + 1 for travelling
+        # in place's id, + 1 for travelling
+        out[jumping] += _travelling(features, flights, jumping)
     return out

@@ -142,7 +142,7 @@ def fit_audit(sequences, k: int, seeds: Sequence[int] = (0, 1, 2)) -> str:
             reference = ids if reference is None else reference
             rows.append([seed, restarts, f'{fit.inertia(joints):.3f}',
                          f'{100.0 * partition_agreement(ids, reference):.1f} %',
-                         '; '.join(cluster_names(fit, joints))])
+                         '; '.join(cluster_names(fit, joints, ids))])
     header = ['seed', 'starts', 'sum of squares per frame',
               f'grouped as seed {seeds[0]} (10 starts)', 'clusters']
     return '\n'.join(markdown_table(header, rows, 'rrrrl'))

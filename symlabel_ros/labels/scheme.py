@@ -24,15 +24,17 @@ RULE_SCHEMES = tuple(_RULES)
 CLUSTER_SCHEMES = ('clusters', 'gait_clusters')
 
 
-def cluster_names(labeler: ClusterLabeler, joints: Sequence[np.ndarray]) -> Tuple[str, ...]:
+def cluster_names(labeler: ClusterLabeler, joints: Sequence[np.ndarray],
+                  ids: Optional[np.ndarray] = None) -> Tuple[str, ...]:
     """
     Name each cluster by the gait label most of its frames in ``joints`` carry.
 
     ``cluster 2: walking, left foot ahead``: k-means labels have no meaning of their own,
     and ``~/labels`` and the bag report show the names. A cluster no frame falls into
-    keeps its bare name.
+    keeps its bare name. ``ids``: the frames' cluster ids where the caller has them.
     """
-    ids = np.concatenate([labeler.predict(j) for j in joints])
+    if ids is None:
+        ids = np.concatenate([labeler.predict(j) for j in joints])
     rules = np.concatenate([gait_labels(j) for j in joints])
     names = []
     for cluster, bare in enumerate(labeler.label_names):
