@@ -22,7 +22,8 @@ from launch_ros.actions import Node
 
 PACKAGE = 'symlabel_ros'
 # Launch arguments are strings; these become typed parameter overrides when not empty.
-TYPED_OVERRIDES = (('input_format', str), ('horizon', float), ('warmup', int))
+TYPED_OVERRIDES = (('input_format', str), ('horizon', float), ('warmup', int),
+                   ('up_axis', str))
 
 
 def _arguments(share: str):
@@ -34,6 +35,9 @@ def _arguments(share: str):
         DeclareLaunchArgument('config',
                               default_value=os.path.join(share, 'config', 'symlabel.yaml'),
                               description='parameter file of the node'),
+        DeclareLaunchArgument('up_axis', default_value='',
+                              description="z or auto (a camera's own frame); empty: from "
+                                          'config'),
         DeclareLaunchArgument('horizon', default_value='',
                               description='seconds forecast ahead; empty: from config'),
         DeclareLaunchArgument('warmup', default_value='',

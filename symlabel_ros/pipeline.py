@@ -7,7 +7,13 @@ The node and the bag analysis feed every message to ``ForecastPipeline.ingest``,
 the persons due for a forecast with ``take_due`` and turn a forecast into a
 ``Publication`` (arrays: who, where, when, which labels); ``ros/outputs.py`` builds the
 messages of a Publication for both. Everything the pipeline refuses is counted in
-``counts`` under the keys of ``tracking.Reason`` and ``Refusal``.
+``counts`` under the keys of ``tracking.Reason`` and ``Refusal``, and input it doubts
+under ``Doubt``'s.
+
+It reads the input frame's up direction from the people in it (``up_axis.UpEstimate``):
+with ``up_axis`` 'z' (REP 103) it counts the messages of a frame whose people stand along
+another axis (a camera's optical frame); with 'auto' it forecasts in the frame turned so
+that their up is +z (``upright_rotation``).
 
 A message's stamp is checked before it touches any history: one stamp far in the future
 would otherwise expire every real person and leave a phantom holding a slot.
@@ -24,10 +30,13 @@ import numpy as np
 
 from symlabel_ros.resample import DT, RATE_HZ
 from symlabel_ros.tracking import Due, PersonTracks, Reason, RESETS
+from symlabel_ros.up_axis import NOT_Z_UP_DEG, rotation_to_z, UpEstimate
 
 NANOSEC_PER_SEC = 1_000_000_000
 # Horizons offered (s): forecasts past the trained 1 s settle (body.settle), up to 4 s.
 HORIZON_RANGE_S = (0.1, 4.0)
+# z: the input frame's up is +z (REP 103); auto: the people's torsos say where up is.
+UP_AXES = ('z', 'auto')
 
 
 def horizon_frames(seconds: float) -> int:
@@ -58,6 +67,12 @@ class Refusal(str, enum.Enum):
     FRAME_ID_EMPTY = 'frame_id_empty'
     TIMELINE_RESET = 'timeline_reset'
     FORECAST_NOT_FINITE = 'forecast_not_finite'
+
+
+class Doubt(str, enum.Enum):
+    """Messages the pipeline takes but doubts; values are counter keys."""
+
+    NOT_Z_UP = 'input_not_z_up'   # up_axis z, but the people stand along another axis
 
 
 @dataclass
@@ -127,8 +142,14 @@ class ForecastPipeline:
     """
 
     def __init__(self, tracks: PersonTracks, label_names: Sequence[str],
-                 stamp_tolerance: float = 1.0, require_frame_id: bool = True):
+                 stamp_tolerance: float = 1.0, require_frame_id: bool = True,
+                 up_axis: str = 'z'):
+        if up_axis not in UP_AXES:
+            raise ValueError(f'up_axis must be one of {UP_AXES}, got {up_axis!r}')
         self.tracks = tracks
+        self.up_axis = up_axis
+        self.up = UpEstimate()
+        self._up_frame: Optional[str] = None    # the frame_id the estimate belongs to
         self.label_names = tuple(label_names)
         self.stamp_tolerance = stamp_tolerance
         self.require_frame_id = require_frame_id
@@ -165,16 +186,24 @@ class ForecastPipeline:
         if dropped:
             result.counted[Reason.FRAME_RESET.value] += 1
             result.vanished += dropped
+        if header.frame_id != self._up_frame:
+            self.up.reset()
+            self._up_frame = header.frame_id
+        taken = []
         for person_id, joints in observation.bodies.items():
             added = self.tracks.add(person_id, stamp, joints)
             if added.accepted:
                 result.accepted = True
+                taken.append(joints)
             for reason in added.reasons:
                 result.counted[reason.value] += 1
                 if reason in RESETS:
                     result.vanished.append(person_id)
         if result.accepted:
             self.header = header
+            self.up.add(stamp, taken)
+            if self.up_axis == 'z' and (self.up.off_z_deg() or 0.0) > NOT_Z_UP_DEG:
+                result.counted[Doubt.NOT_Z_UP.value] += 1
         expired = self.tracks.expire(stamp)
         if expired:
             result.counted[Reason.EXPIRED.value] += len(expired)
@@ -209,6 +238,11 @@ class ForecastPipeline:
             self.counts[Reason.EXPIRED.value] += len(gone)
         return gone
 
+    def upright_rotation(self) -> Optional[np.ndarray]:
+        """Return the rotation [3, 3] that turns the people's up into +z (auto), or None."""
+        up = self.up.up if self.up_axis == 'auto' else None
+        return None if up is None else rotation_to_z(up)
+
     def take_due(self) -> Tuple[object, Due]:
         """Return the header outputs carry and the persons due for a forecast."""
         return self.header, self.tracks.take_due()
@@ -241,4 +275,5 @@ class ForecastPipeline:
 
 
 # Every counter key of the pipeline (for diagnostics that list them all).
-COUNT_KEYS = tuple(r.value for r in Reason) + tuple(r.value for r in Refusal)
+COUNT_KEYS = (tuple(r.value for r in Reason) + tuple(r.value for r in Refusal)
+              + tuple(d.value for d in Doubt))

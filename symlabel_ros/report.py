@@ -253,7 +253,7 @@ def markdown(summary: Dict) -> str:
     lines = [f'# Forecast analysis of {summary.get("bag", "a recording")}', '']
     lines += [f'- {key}: {summary[key]}' for key in
               ('topic', 'input_format', 'frame_id', 'duration_s', 'input_messages',
-               'input_problems', 'stride', 'model', 'device', 'speed_frames_per_s')
+               'input_problems', 'up_axis', 'stride', 'model', 'device', 'speed_frames_per_s')
               if key in summary]
     lines += [f'- forecasts: {summary["forecasts"]} of persons {summary["persons"]}, '
               f'horizon {summary["horizon_s"]:.2f} s', '',

@@ -17,7 +17,7 @@ from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from std_msgs.msg import String
 
-from symlabel_ros import data, dataset, metrics, report
+from symlabel_ros import data, dataset, metrics, report, up_axis
 from symlabel_ros.metrics import HORIZONS_MS
 from symlabel_ros.predictor import Predictor
 from symlabel_ros.ros import bag, messages, replay
@@ -241,6 +241,28 @@ def test_analyze_two_k4a_persons_from_mcap_with_stride(tmp_path):
     pelvis = messages.cloud_array(clouds[0])
     pelvis = pelvis[pelvis['joint'] == JOINT_INDEX['pelvis']]
     assert len(pelvis) == 2 * (1 + 25)
+
+
+def test_a_camera_frame_recording_is_forecast_upright_with_up_axis_auto(tmp_path):
+    """An Azure Kinect's optical frame: doubted with up_axis z, forecast as well with auto."""
+    plain, camera = tmp_path / 'plain', tmp_path / 'camera'
+    bag.make(data.DEMO_CLIP, plain, 'k4a_markers', rate=30.0)
+    bag.make(data.DEMO_CLIP, camera, 'k4a_markers', rate=30.0, camera=True)
+    topics, _ = read_back(camera, {'/skeletons': replay.FORMATS['k4a_markers']})
+    assert {m.markers[0].header.frame_id for _, m in topics['/skeletons']} == {
+        up_axis.K4A_FRAME_ID}
+    runs = {name: bag.analyze(source, tmp_path / f'{name}_out', stride=10, up_axis=axis)
+            for name, source, axis in (('plain', plain, 'z'), ('z', camera, 'z'),
+                                       ('auto', camera, 'auto'))}
+    assert 'input_not_z_up' not in runs['plain']['input_problems']
+    assert runs['z']['input_problems']['input_not_z_up'] > 0
+    assert 'input_not_z_up' not in runs['auto']['input_problems']
+    assert runs['auto']['up_axis'] == 'auto'
+    errors = {name: np.array([r['mpjpe_mm'] for r in run['mpjpe_mm']])
+              for name, run in runs.items()}
+    print({name: e.round(1).tolist() for name, e in errors.items()})
+    assert np.all(errors['auto'] <= 1.1 * errors['plain'] + 2.0)
+    assert errors['z'][-1] > 3.0 * errors['plain'][-1]   # what auto is there for
 
 
 def test_outputs_choose_the_forecast_bags_topics(walking_bag, tmp_path, capsys):

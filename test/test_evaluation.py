@@ -279,15 +279,17 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert rc == 0
     report = json.loads(out.read_text())
     rows = report['changes']
-    assert list(rows)[0] == 'none' and len(rows) == 18
+    assert list(rows)[0] == 'none' and len(rows) == 19
     assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle',
                                                       'onset', 'rig'}
     plain = rows['none']['methods']['zero_velocity']
     np.testing.assert_allclose(plain['world'], TARGETS['zero_velocity']['world'], atol=0.05)
     ratios = report['ratios_1s']['zero_velocity']
     # Zero velocity does not care where the frame is, and scaled errors are scaled back.
+    # Nor, forecast upright from the torsos (up_axis auto), whether a camera looks on.
     for change in ('floor +1.0 m', 'floor -1.0 m', 'moved 5 m, turned 90 deg',
-                   'body scale 0.7', 'body scale 1.15'):
+                   'body scale 0.7', 'body scale 1.15',
+                   "a camera's optical frame, 6 deg down (up_axis auto)"):
         assert abs(ratios['world'][change] - 1.0) < 1e-6, change
         assert abs(ratios['local'][change] - 1.0) < 1e-6, change
     # Jitter on the history hurts extrapolation far more than holding the last pose.

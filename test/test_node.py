@@ -25,6 +25,7 @@ from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_di
                          ros_env, START_TIMEOUT, STOP_TIMEOUT)
 from visualization_msgs.msg import Marker
 
+from symlabel_ros import up_axis
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import messages
@@ -329,6 +330,69 @@ def test_pose_array_run_is_clean(pose_array_run):
     assert set(rejected.values()) == {'0'}, pose_array_run.diagnostics
 
 
+@pytest.fixture(scope='module')
+def camera_run(cmu_root):
+    """
+    One person walking, seen by an Azure Kinect in its optical frame, 2.5 s at 30 Hz.
+
+    Twice: up_axis auto, then the default z (which must say the frame is not z up).
+    """
+    rate = 30.0
+    world = continued(cmu_motion(cmu_root, WALK, rate), int(4.0 * rate))
+    seen = up_axis.optical_view(world)
+    ticks = k4a_ticks({1: seen[:int(2.5 * rate)]}, rate, STAMP0)
+    run = SimpleNamespace(rate=rate, seen=seen)
+    for axis in ('auto', 'z'):
+        with ros_context(domain(0)) as context:
+            node = NodeProcess(domain(0), dict(PARAMETERS, predict_every=10, up_axis=axis))
+            probe = Probe(context, input_type('k4a_markers'))
+            try:
+                probe.wait_for_node(node)
+                probe.publish_paced(ticks, rate)
+                probe.spin_for(0.5)
+                diagnostics = latest_diagnostics(probe)
+            finally:
+                setattr(run, axis, SimpleNamespace(
+                    exit_code=node.stop(), log=node.output(), received=probe.received,
+                    diagnostics=diagnostics))
+                probe.close()
+    return run
+
+
+def pelvis_errors_at_1s(run, clouds) -> np.ndarray:
+    """Distance of the forecast pelvis 1 s ahead from where the person then was (m)."""
+    out = []
+    for cloud in clouds:
+        points = messages.cloud_array(cloud)
+        pelvis = points[(points['joint'] == 0) & (np.abs(points['t'] - 1.0) < 1e-3)]
+        then = run.seen[int(round((stamp_seconds(cloud.header.stamp) - STAMP0 + 1.0)
+                                  * run.rate))][0]
+        out.append(np.linalg.norm([pelvis['x'][0] - then[0], pelvis['y'][0] - then[1],
+                                   pelvis['z'][0] - then[2]]))
+    return np.array(out)
+
+
+def test_up_axis_auto_forecasts_a_camera_frame_where_the_person_goes(camera_run):
+    auto = camera_run.auto
+    assert auto.exit_code == 0, auto.log
+    clouds = [c for _, c in auto.received['points'] if len(c.data)]
+    assert clouds and {c.header.frame_id for c in clouds} == {up_axis.K4A_FRAME_ID}
+    errors = pelvis_errors_at_1s(camera_run, clouds)
+    print(f'camera frame, up_axis auto: pelvis 1 s ahead {np.median(errors):.3f} m off')
+    assert np.median(errors) < 0.25   # the walk covers 1.27 m in that second
+    assert auto.diagnostics['input_not_z_up'] == '0'
+
+
+def test_a_camera_frame_with_up_axis_z_is_said_and_counted(camera_run):
+    plain = camera_run.z
+    assert plain.exit_code == 0, plain.log
+    assert int(plain.diagnostics['input_not_z_up']) > 0
+    assert 'up_axis:=auto' in plain.log and 'Traceback' not in plain.log
+    errors = pelvis_errors_at_1s(camera_run, [c for _, c in plain.received['points']
+                                              if len(c.data)])
+    assert np.median(errors) > 0.5   # forecast as if y were up: what the warning is for
+
+
 def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
     broken = tmp_path / 'broken.pt'
     broken.write_text('not a model')
@@ -337,6 +401,7 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         'cannot read model file': {'model_path': str(broken)},
         'engine must be one of': {'engine': 'onnx'},
         'is longer than horizon': {'horizon': 0.2, 'predict_every': 20},
+        'up_axis must be one of': {'up_axis': 'x'},
     }
     processes = {reason: subprocess.Popen(node_command(parameters),
                                           env=ros_env(domain(2)), stdout=subprocess.PIPE,

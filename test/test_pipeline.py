@@ -7,7 +7,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from symlabel_ros.pipeline import ForecastPipeline, label_line, Publication, Refusal
+from symlabel_ros import dataset, up_axis
+from symlabel_ros.pipeline import Doubt, ForecastPipeline, label_line, Publication, Refusal
 from symlabel_ros.predictor import Forecast
 from symlabel_ros.resample import DT
 from symlabel_ros.tracking import PersonTracks, Reason
@@ -145,3 +146,35 @@ def test_label_lines_name_the_current_label_and_the_changes():
     flicker = np.arange(50) % 3
     line = label_line(1, names, 0, flicker, times, max_changes=2)
     assert line == '1: standing -> walking in 0.04 s -> sitting down in 0.06 s'
+
+
+def walking_observations(cmu_root, frame_id: str, view=lambda joints: joints):
+    (seq,) = [s for s in dataset.load_cmu(cmu_root, 'test') if s.name == 'walking_1']
+    joints = view(seq.joints[:60])
+    return [SimpleNamespace(header=header(START + k * DT, frame_id), rejected={},
+                            bodies={1: frame}) for k, frame in enumerate(joints)]
+
+
+def test_people_standing_along_another_axis_than_z_are_counted(cmu_root):
+    camera, robot = pipeline(history=50), pipeline(history=50)
+    doubted = [camera.ingest(o).counted[Doubt.NOT_Z_UP.value] for o in walking_observations(
+        cmu_root, 'depth_camera_link', up_axis.optical_view)]
+    settled = up_axis.SETTLED_TORSOS
+    assert not any(doubted[:settled - 1]) and all(doubted[settled + 5:])   # once it settled
+    for o in walking_observations(cmu_root, 'base_link'):
+        assert Doubt.NOT_Z_UP.value not in robot.ingest(o).counted
+    assert camera.upright_rotation() is None   # up_axis z never turns the input
+
+
+def test_up_axis_auto_turns_the_camera_frame_upright_and_a_new_frame_starts_over(cmu_root):
+    pipe = ForecastPipeline(PersonTracks(50), LABELS, up_axis='auto')
+    for o in walking_observations(cmu_root, 'depth_camera_link', up_axis.optical_view):
+        assert not pipe.ingest(o).counted
+    rotation = pipe.upright_rotation()
+    camera_up = up_axis.optical_view(np.array([0.0, 0.0, 1.0])) - up_axis.optical_view(
+        np.zeros(3))
+    assert np.degrees(np.arccos((rotation @ camera_up)[2])) < 5.0
+    assert pipe.ingest(walking_observations(cmu_root, 'base_link')[-1]).accepted
+    assert pipe.upright_rotation() is None   # one torso of the new frame: not settled yet
+    with pytest.raises(ValueError, match='up_axis'):
+        ForecastPipeline(PersonTracks(50), LABELS, up_axis='y')

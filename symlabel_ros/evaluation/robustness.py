@@ -22,7 +22,7 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from symlabel_ros import augment, body, mocap
+from symlabel_ros import augment, body, mocap, up_axis
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import bone_lengths, BONES
 
@@ -40,7 +40,9 @@ class Change:
     ``limit`` the largest ratio of the 1 s error to the unchanged split's that the
     generalisation issue allows (None: reported, no target). ``steps``: the changes
     ``apply`` makes one after the other (a whole rig), the person's first, then the
-    tracker's input-only ones, which the truth does not get.
+    tracker's input-only ones, which the truth does not get. ``up_from_torsos``: the
+    method forecasts in the frame that the people's mean torso direction turns upright,
+    as the node does with ``up_axis`` auto.
     """
 
     name: str
@@ -50,6 +52,7 @@ class Change:
     kind: str = 'body'       # frame, body, noise, idle, onset or rig
     limit: Optional[float] = None
     steps: Tuple['Change', ...] = ()
+    up_from_torsos: bool = False
 
     @property
     def keeps_motion(self) -> bool:
@@ -99,6 +102,31 @@ def h36m_bones(skeleton_json) -> np.ndarray:
     tree = mocap.h36m_tree(skeleton_json)
     rest = mocap.forward_kinematics(np.zeros((1, tree.columns)), tree)
     return bone_lengths(mocap.tree_to_canonical(rest, tree))[0]
+
+
+def _camera(windows, observed, rng):
+    return up_axis.optical_view(windows)
+
+
+class _Upright:
+    """A method that forecasts in the frame ``rotation`` turns upright (up_axis auto)."""
+
+    def __init__(self, method, rotation: np.ndarray):
+        self.method, self.rotation = method, rotation
+
+    def __getattr__(self, name):
+        return getattr(self.method, name)
+
+    def forecast(self, history, horizon_frames: int, warmup=None):
+        return up_axis.forecast_upright(self.method, history, horizon_frames, warmup,
+                                        self.rotation)
+
+
+def _torso_rotation(observed: np.ndarray) -> np.ndarray:
+    """Return the rotation into the upright frame of every observed torso (settled)."""
+    estimate = up_axis.UpEstimate(time_constant=np.inf)
+    estimate.add(0.0, observed.reshape(-1, *observed.shape[-2:]))
+    return up_axis.rotation_to_z(estimate.up)
 
 
 def _placement(sigma_m: float):
@@ -173,6 +201,8 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
         Change('idle (held pose, 2 cm sway, 10 mm slow tracker drift)',
                _drifting_idle(0.02, 0.01, 0.2), kind='idle'),
         Change('starts moving 0.1 s before now', _onset(0.1), kind='onset'),
+        Change("a camera's optical frame, 6 deg down (up_axis auto)", _camera, kind='frame',
+               up_from_torsos=True),
     ]
     if h36m_skeleton:
         out.insert(7, Change('H3.6M S1 body', _h36m_body(h36m_skeleton)))
@@ -238,12 +268,16 @@ def run(test_set, methods: Dict[str, object], forecast, score,
     for change in [Change('none', lambda w, o, r: w, kind='none')] + list(
             transforms(h36m_skeleton)):
         observed, truth = changed_windows(change, test_set.observed, test_set.future, seed)
-        changed = replace(test_set, observed=scaled_back(observed, observed, change),
-                          future=scaled_back(truth, observed, change))
+        rotation = _torso_rotation(observed) if change.up_from_torsos else None
+        # Scored upright (the feet's floor is along up), as scaled bodies are scaled back.
+        back = _scoring_view(observed, change, rotation)
+        changed = replace(test_set, observed=back(observed), future=back(truth))
         entries = {}
         for name, method in methods.items():
+            if rotation is not None:
+                method = _Upright(method, rotation)
             outputs = forecast(method, observed, test_set.protocol.future_frames)
-            entries[name], _ = score(scaled_back(outputs['poses'], observed, change), changed)
+            entries[name], _ = score(back(outputs['poses']), changed)
             labels = None if score_labels is None else score_labels(
                 name, outputs, change, np.concatenate([changed.observed, changed.future], 1))
             if labels is not None:
@@ -252,6 +286,14 @@ def run(test_set, methods: Dict[str, object], forecast, score,
         if log is not None:
             log(f'robust: {change.name} done')
     return rows
+
+
+def _scoring_view(observed: np.ndarray, change: Change, rotation: Optional[np.ndarray]):
+    """Return what scores a change's windows: scaled back, turned upright where it was."""
+    def view(joints):
+        joints = scaled_back(joints, observed, change)
+        return joints if rotation is None else up_axis.upright(joints, rotation)
+    return view
 
 
 def ratios(rows: Dict, method: str, frame: str, index: int = -1) -> Dict[str, float]:

@@ -33,7 +33,7 @@ from symlabel_ros.collision import GeometryError
 from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.evaluation.collision_eval import load_robot, StreamGuard
 from symlabel_ros.mocap import DataFileError
-from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal
+from symlabel_ros.pipeline import ForecastPipeline, horizon_frames, horizon_refusal, UP_AXES
 from symlabel_ros.predictor import ModelFileError, Predictor
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import DT
@@ -43,6 +43,7 @@ from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, o
                                      skeleton_connection, type_name)
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks
+from symlabel_ros.up_axis import forecast_upright, K4A_FRAME_ID, optical_view
 
 TYPESTORE = getattr(Stores, 'ROS2_KILTED', Stores.ROS2_JAZZY)
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
@@ -90,9 +91,17 @@ def stamp_ns(header) -> int:
 # --- make -----------------------------------------------------------------------------
 
 def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
-         rate: float = None, topic: str = '/skeletons', frame_id: str = 'world') -> int:
-    """Write a CMU clip as a skeleton topic; return the number of messages."""
+         rate: float = None, topic: str = '/skeletons', frame_id: str = 'world',
+         camera: bool = False) -> int:
+    """
+    Write a CMU clip as a skeleton topic; return the number of messages.
+
+    ``camera``: as an Azure Kinect's driver publishes it, in the optical frame of a
+    depth camera 1.5 m up looking 6 degrees down (``up_axis.optical_view``).
+    """
     stream = ClipStream.from_clip(data.load_cmu_clip(clip), fmt, persons, rate)
+    if camera:
+        stream.joints, frame_id = optical_view(stream.joints), K4A_FRAME_ID
     with BagWriter(output, storage) as bag:
         for index, t in enumerate(stream.times):
             ns = START_NS + int(round(t * 1e9))
@@ -124,6 +133,7 @@ class Event:
     grid_times: np.ndarray     # [P] s
     observed: np.ndarray       # [P, 17, 3] the last raw sample
     vanished: List[int]
+    rotation: Optional[np.ndarray] = None   # [3, 3] into the people's upright (up_axis auto)
 
 
 class FrameStore:
@@ -174,7 +184,8 @@ def track(observations, pipeline: ForecastPipeline, progress: Progress = None) -
             store.add(key, last, history)
         if due.ids or ingested.vanished:
             events.append(Event(header or observation.header, due.ids, keys, frames,
-                                due.times, due.observed, ingested.vanished))
+                                due.times, due.observed, ingested.vanished,
+                                pipeline.upright_rotation()))
     if progress:
         progress.close()
     problems = Counter({k: n for k, n in pipeline.counts.items() if n})
@@ -230,7 +241,12 @@ def predict(batch: List[Event], store: FrameStore, settings: Settings):
     if not windows:
         return None, None
     histories = np.stack(windows)
-    return histories, settings.predictor.forecast(histories, settings.horizon_frames)
+    rotations = [event.rotation for event in batch for _ in event.ids]
+    if all(r is None for r in rotations):
+        return histories, settings.predictor.forecast(histories, settings.horizon_frames)
+    rotations = np.stack([np.eye(3) if r is None else r for r in rotations])
+    return histories, forecast_upright(settings.predictor, histories, settings.horizon_frames,
+                                       rotation=rotations)
 
 
 def forecast_all(tracked: Tracked, settings: Settings, bag: BagWriter):
@@ -283,7 +299,8 @@ def prepare_output(out_dir: Path, force: bool) -> None:
         (out_dir / name).unlink(missing_ok=True)
 
 
-def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
+def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int,
+             up_axis: str = 'z'):
     """(predictor, pipeline, tracked, topic, format): the bag checked before the model loads."""
     reader = open_bag(path)
     try:
@@ -292,7 +309,7 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
         predictor = Predictor.load(model, device)
         pipeline = ForecastPipeline(
             PersonTracks(predictor.history_frames, predict_every=stride),
-            predictor.label_names, require_frame_id=False)
+            predictor.label_names, require_frame_id=False, up_axis=up_axis)
         tracked = track(decode(reader, connection, fmt), pipeline,
                         Progress(connection.msgcount, 'reading', 'messages'))
     finally:
@@ -309,12 +326,12 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int):
 def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             horizon: float = 1.0, force: bool = False, model: str = None,
             device: str = 'cpu', outputs: Sequence[str] = tuple(OUTPUT_NAMES),
-            robot: str = None) -> Dict:
+            robot: str = None, up_axis: str = 'z') -> Dict:
     """Analyse a bag into output/; return the report's summary."""
     start = time.monotonic()
     guard = StreamGuard(*load_robot(robot)) if robot else None
     predictor, pipeline, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device,
-                                                        stride)
+                                                        stride, up_axis)
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
@@ -327,7 +344,7 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             'frame_id': tracked.frame_id, 'start_stamp': tracked.first_ns * 1e-9,
             'duration_s': round((tracked.last_ns - tracked.first_ns) * 1e-9, 3),
             'input_messages': tracked.inputs, 'input_problems': dict(tracked.problems),
-            'stride': stride,
+            'stride': stride, 'up_axis': up_axis,
             'history_frames': predictor.history_frames,
             'model': str(model or 'bundled'), 'device': device, 'wall_s': round(wall, 2),
             'speed_frames_per_s': round(forecasts / wall, 1),
@@ -360,6 +377,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     maker.add_argument('--rate', type=float, help='resample to this many Hz '
                                                   "(default: the clip's own rate)")
     maker.add_argument('--topic', default='/skeletons', help='(default: /skeletons)')
+    maker.add_argument('--camera', action='store_true',
+                       help=f'in the optical frame ({K4A_FRAME_ID}: z forward, y down) of a '
+                            'depth camera 1.5 m up looking 6 degrees down, as the Azure '
+                            'Kinect driver publishes (analyze it with --up-axis auto)')
     analyzer = commands.add_parser('analyze', help='forecast a bag and report')
     analyzer.add_argument('bag', help='rosbag2 folder, .mcap or .db3')
     analyzer.add_argument('--topic', help='skeleton topic (default: the only one)')
@@ -371,6 +392,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                           help='forecast every n-th 50 Hz frame (predict_every; default: 1)')
     analyzer.add_argument('--horizon', type=float, default=1.0,
                           help='s forecast ahead, 0.1-4.0 (default: 1.0)')
+    analyzer.add_argument('--up-axis', choices=UP_AXES, default='z',
+                          help="the input frame's up, as the node's up_axis (default: z)")
     analyzer.add_argument('--model', help='model file (default: the bundled weights)')
     analyzer.add_argument('--device', choices=('cpu', 'cuda'), default='cpu',
                           help='(default: cpu)')
@@ -405,12 +428,12 @@ def main(argv: Sequence[str] = None) -> int:
             if Path(args.output).exists():
                 raise BagError(f'{args.output} exists')
             count = make(args.clip, args.output, args.format, args.persons, args.storage,
-                         args.rate, args.topic)
+                         args.rate, args.topic, camera=args.camera)
             print(f'wrote {count} messages on {args.topic} to {args.output}')
         else:
             summary = analyze(args.bag, args.output, args.topic, args.input_format,
                               args.stride, args.horizon, args.force, args.model,
-                              args.device, args.outputs, args.robot)
+                              args.device, args.outputs, args.robot, args.up_axis)
             print_summary(summary, args.output)
     except (BagError, ModelFileError, DataFileError, OSError, GeometryError) as error:
         print(f'symlabel_bag: {error}', file=sys.stderr)

@@ -76,9 +76,15 @@ def person_markers(person_id: int, observed: np.ndarray, forecast: np.ndarray,
     markers.extend(MarkerSpec(NS_FORECAST, marker_id(person_id, k), 0, Marker.DELETE)
                    for k in range(len(horizons), FORECAST_SLOTS))
     head = observed[JOINT_INDEX['head']]
+    # Above the head along the person's own up (pelvis to head): a camera frame's up is
+    # not z (up_axis auto).
+    up = head - observed[JOINT_INDEX['pelvis']]
+    length = np.linalg.norm(up)
+    up = up / length if length > 0.0 else np.array([0.0, 0.0, 1.0])
+    label = head + TEXT_ABOVE_HEAD * up
     markers.append(MarkerSpec(
         NS_LABEL, marker_id(person_id), Marker.TEXT_VIEW_FACING, Marker.ADD,
-        position=(head[0], head[1], head[2] + TEXT_ABOVE_HEAD),
+        position=tuple(label),
         scale=(0.0, 0.0, TEXT_HEIGHT), color=_TEXT, text=text))
     return markers
 

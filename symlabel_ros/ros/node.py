@@ -34,8 +34,8 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from symlabel_ros.pipeline import COUNT_KEYS, ForecastPipeline, horizon_frames, \
-    HORIZON_RANGE_S, horizon_refusal, Refusal, stamp_seconds
+from symlabel_ros.pipeline import COUNT_KEYS, Doubt, ForecastPipeline, horizon_frames, \
+    HORIZON_RANGE_S, horizon_refusal, Refusal, stamp_seconds, UP_AXES
 from symlabel_ros.predictor import ENGINES, ModelFileError, Predictor
 from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
@@ -43,6 +43,7 @@ from symlabel_ros.ros.parameters import descriptor
 from symlabel_ros.ros.stop_request import run_until_stopped, stop_requests
 from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
 from symlabel_ros.tracking import PersonTracks, Reason
+from symlabel_ros.up_axis import forecast_upright
 
 INPUT_FORMATS = ('k4a_markers', 'pose_array')
 # Sensor-data QoS (best effort, volatile), but deep enough to hold a second of 60 Hz
@@ -89,6 +90,9 @@ WARNINGS = {
     Refusal.FRAME_ID_EMPTY: 'dropped a message with an empty frame_id',
     Refusal.TIMELINE_RESET: 'input stamps moved for good: reset every history',
     Refusal.FORECAST_NOT_FINITE: 'dropped a forecast with non-finite values',
+    Doubt.NOT_Z_UP: 'the people stand along another axis than +z of the input frame (a '
+                    "camera's optical frame?): forecasts assume REP 103 axes with z up; "
+                    'transform the skeletons first, or set up_axis:=auto',
     messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
     messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
     messages.MALFORMED_MESSAGE: 'dropped a message that is no well-formed MarkerArray',
@@ -112,6 +116,8 @@ START_UP_PARAMETERS = (
      "next message confirms the jump) or lie ahead of the node's clock", (0.1, 60.0)),
     ('max_range', 50.0, 'm from the input frame origin beyond which joints are rejected',
      (1.0, 1000.0)),
+    ('up_axis', 'z', "the input frame's up: " + ' or '.join(UP_AXES)
+     + " (z: REP 103; auto: the people's torsos tell, for a camera's own frame)", None),
 )
 # Changeable at run time (ros2 param set); warmup too, whose default is the model's.
 RUN_TIME_PARAMETERS = (
@@ -142,8 +148,11 @@ class SymlabelNode(Node):
         tracks = PersonTracks(self._predictor.history_frames, self._param('max_gap'),
                               self._param('track_timeout'), self._param('max_persons'),
                               self._param('predict_every'), self._param('max_range'))
+        up_axis = self._param('up_axis')
+        if up_axis not in UP_AXES:
+            raise StartupError(f'up_axis must be one of {UP_AXES}, got {up_axis!r}')
         self._pipeline = ForecastPipeline(tracks, self._predictor.label_names,
-                                          self._param('stamp_tolerance'))
+                                          self._param('stamp_tolerance'), up_axis=up_axis)
         self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
         self._publish_markers = self._param('publish_markers')
         refusal = horizon_refusal(self._horizon, self._pipeline.tracks.predict_every)
@@ -316,6 +325,7 @@ class SymlabelNode(Node):
     def _forecast(self):
         with self._lock:
             header, due = self._pipeline.take_due()
+            rotation = self._pipeline.upright_rotation()
             horizon, warmup = self._horizon, self._warmup
             wanted = self._wanted_outputs()
         if not due.ids:
@@ -323,7 +333,8 @@ class SymlabelNode(Node):
         start = time.monotonic()
         self._in_flight = start
         try:
-            forecast = self._predictor.forecast(due.history, horizon_frames(horizon), warmup)
+            forecast = forecast_upright(self._predictor, due.history, horizon_frames(horizon),
+                                        warmup, rotation)
         finally:
             self._in_flight = None
         with self._lock:

@@ -1,0 +1,135 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The input frame's up direction, read from the people in it.
+
+The network and the person frame need z up (REP 103). A camera's own frame has another
+up: the Azure Kinect driver publishes its bodies in ``depth_camera_link``, an optical
+frame (z forward, y down) tilted 6 degrees, and a camera on a robot looks down at some
+angle. People stand upright most of the time, so the mean of their torso directions
+(pelvis to neck) over the last half minute is the frame's up. ``UpEstimate`` keeps it
+per frame; ``upright`` turns points into a frame with that direction as +z, and
+``forecast_upright`` forecasts there and returns the poses in the input's frame.
+"""
+
+import dataclasses
+from typing import Iterable, Optional
+
+import numpy as np
+
+from symlabel_ros.skeleton import JOINT_INDEX
+
+PELVIS, NECK = JOINT_INDEX['pelvis'], JOINT_INDEX['neck']
+TIME_CONSTANT_S = 30.0    # the estimate forgets older torsos with this time constant
+SETTLED_TORSOS = 25       # torsos (about 1 s of one person at 30 Hz) before it counts
+MIN_TORSO_M = 0.1         # shorter pelvis-neck spans are tracking faults, not torsos
+# Beyond this angle from +z the frame is taken for one whose up is not z (people lean,
+# bend and sit by less on average; a camera's optical frame is 90 degrees off).
+NOT_Z_UP_DEG = 45.0
+# The Azure Kinect's depth camera looks this far down from its base, in this frame.
+K4A_TILT_DEG = 6.0
+K4A_FRAME_ID = 'depth_camera_link'
+
+
+class UpEstimate:
+    """The mean torso direction of the people seen in one frame, decaying with time."""
+
+    def __init__(self, time_constant: float = TIME_CONSTANT_S):
+        self.time_constant = time_constant
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every torso (a new frame)."""
+        self._sum = np.zeros(3)
+        self._weight = 0.0
+        self._stamp: Optional[float] = None
+
+    def add(self, stamp: float, bodies: Iterable[np.ndarray]) -> None:
+        """Add the torsos of the bodies ([17, 3] each, metres) observed at ``stamp`` (s)."""
+        if self._stamp is not None and stamp > self._stamp:
+            decay = np.exp(-(stamp - self._stamp) / self.time_constant)
+            self._sum *= decay
+            self._weight *= decay
+        if self._stamp is None or stamp > self._stamp:
+            self._stamp = stamp
+        for joints in bodies:
+            torso = np.asarray(joints[NECK], dtype=float) - joints[PELVIS]
+            length = np.linalg.norm(torso)
+            if np.isfinite(length) and length >= MIN_TORSO_M:
+                self._sum += torso / length
+                self._weight += 1.0
+
+    @property
+    def up(self) -> Optional[np.ndarray]:
+        """Return the frame's up direction (unit [3]) once enough torsos were seen, or None."""
+        length = np.linalg.norm(self._sum)
+        if self._weight < SETTLED_TORSOS or length == 0.0:
+            return None
+        return self._sum / length
+
+    def off_z_deg(self) -> Optional[float]:
+        """Return the angle (deg) between the estimated up and +z; None while unsettled."""
+        up = self.up
+        return None if up is None else float(np.degrees(np.arccos(np.clip(up[2], -1, 1))))
+
+
+def rotation_to_z(up: np.ndarray) -> np.ndarray:
+    """Return the smallest rotation [3, 3] that turns the unit vector ``up`` into +z."""
+    up = np.asarray(up, dtype=float) / np.linalg.norm(up)
+    axis = np.cross(up, [0.0, 0.0, 1.0])
+    cos = up[2]
+    if cos < -1.0 + 1e-9:   # upside down: half a turn about x
+        return np.diag([1.0, -1.0, -1.0])
+    cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                      [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + cross + cross @ cross / (1.0 + cos)
+
+
+def upright(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """
+    Turn points [P, ..., 3] into the frame whose +z is up.
+
+    ``rotation``: [3, 3] for every person, or [P, 3, 3], one for each.
+    """
+    points = np.asarray(points)
+    if rotation.ndim == 2:
+        return points @ rotation.T
+    return np.einsum('pij,p...j->p...i', rotation, points)
+
+
+def back_from_upright(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Undo ``upright``: points [P, ..., 3] back into the input's frame."""
+    points = np.asarray(points)
+    if rotation.ndim == 2:
+        return points @ rotation
+    return np.einsum('pji,p...j->p...i', rotation, points)
+
+
+def optical_view(points: np.ndarray, tilt_deg: float = K4A_TILT_DEG,
+                 height_m: float = 1.5) -> np.ndarray:
+    """
+    Return points [..., 3] of a z-up frame as a camera sees them in its optical frame.
+
+    The camera sits ``height_m`` above the frame's origin and looks along +x,
+    ``tilt_deg`` down; its optical frame has x right, y down, z forward (the Azure
+    Kinect driver's ``depth_camera_link``).
+    """
+    t = np.radians(tilt_deg)
+    forward, left, up = [np.cos(t), 0.0, -np.sin(t)], [0.0, 1.0, 0.0], [np.sin(t), 0.0,
+                                                                        np.cos(t)]
+    axes = np.array([np.negative(left), np.negative(up), forward])   # x right, y down, z
+    return (np.asarray(points) - [0.0, 0.0, height_m]) @ axes.T
+
+
+def forecast_upright(method, history: np.ndarray, horizon_frames: int, warmup=None,
+                     rotation: Optional[np.ndarray] = None):
+    """
+    Forecast ``history`` [P, t, 17, 3] of a frame whose up ``rotation`` turns into +z.
+
+    ``method``: a Predictor or anything with its ``forecast``. None: the frame is z up.
+    The forecast's poses come back in the history's frame.
+    """
+    if rotation is None:
+        return method.forecast(history, horizon_frames, warmup)
+    forecast = method.forecast(upright(history, rotation), horizon_frames, warmup)
+    return dataclasses.replace(forecast, poses=back_from_upright(forecast.poses, rotation))

@@ -1,0 +1,94 @@
+# Copyright 2026 The symlabel_ros Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The input frame's up from the people in it, and forecasts made upright."""
+
+from float32 import assert_close, tolerance
+import numpy as np
+import pytest
+
+from symlabel_ros import dataset, up_axis
+from symlabel_ros.predictor import Predictor
+from symlabel_ros.skeleton import JOINT_INDEX
+
+# +z of the z-up frame as the camera of optical_view sees it (up is rotation-only).
+CAMERA_UP = up_axis.optical_view(np.array([0.0, 0.0, 1.0])) - up_axis.optical_view(
+    np.zeros(3))
+
+
+@pytest.fixture(scope='module')
+def walking(cmu_root):
+    (seq,) = [s for s in dataset.load_cmu(cmu_root, 'test') if s.name == 'walking_1']
+    return seq.joints
+
+
+def angle_deg(a, b) -> float:
+    cos = np.dot(a, b) / np.linalg.norm(a) / np.linalg.norm(b)
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+
+
+@pytest.mark.parametrize('up', [[0.0, -0.99, -0.1], [0.3, 0.2, 0.9], [0.0, 0.0, 1.0],
+                                [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+def test_rotation_to_z_is_a_rotation_that_stands_up_on_z(up):
+    rotation = up_axis.rotation_to_z(np.array(up))
+    np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(rotation) == pytest.approx(1.0)
+    np.testing.assert_allclose(rotation @ (np.array(up) / np.linalg.norm(up)), [0, 0, 1],
+                               atol=1e-12)
+
+
+def test_the_optical_view_looks_forward_along_z_with_y_down():
+    ahead = up_axis.optical_view(np.array([3.0, 0.0, 1.5]), tilt_deg=0.0)
+    np.testing.assert_allclose(ahead, [0.0, 0.0, 3.0], atol=1e-12)
+    assert angle_deg(CAMERA_UP, [0.0, -1.0, 0.0]) == pytest.approx(up_axis.K4A_TILT_DEG)
+
+
+def test_a_walking_person_tells_a_camera_frame_from_a_z_up_one(walking):
+    camera, robot = up_axis.UpEstimate(), up_axis.UpEstimate()
+    seen = up_axis.optical_view(walking)
+    for k in range(len(walking)):
+        camera.add(k * 0.02, seen[k:k + 1])
+        robot.add(k * 0.02, walking[k:k + 1])
+        if k + 1 < up_axis.SETTLED_TORSOS:
+            assert camera.up is None and robot.off_z_deg() is None
+    assert angle_deg(camera.up, CAMERA_UP) < 5.0
+    assert camera.off_z_deg() > up_axis.NOT_Z_UP_DEG
+    assert robot.off_z_deg() < 5.0
+
+
+def test_torsos_that_are_no_torsos_are_ignored_and_reset_forgets(walking):
+    estimate = up_axis.UpEstimate()
+    broken = walking[:40].copy()
+    broken[:, JOINT_INDEX['neck']] = np.nan
+    estimate.add(0.0, broken)
+    collapsed = walking[:40].copy()
+    collapsed[:, JOINT_INDEX['neck']] = collapsed[:, JOINT_INDEX['pelvis']]
+    estimate.add(0.1, collapsed)
+    assert estimate.up is None
+    estimate.add(0.2, walking[:40])
+    assert estimate.up is not None
+    estimate.reset()
+    assert estimate.up is None
+
+
+def test_old_torsos_fade(walking):
+    estimate = up_axis.UpEstimate(time_constant=1.0)
+    estimate.add(0.0, up_axis.optical_view(walking[:100]))
+    estimate.add(20.0, walking[:100])   # the camera was turned upright 20 s later
+    assert estimate.off_z_deg() < 5.0
+
+
+def test_a_camera_frame_forecasts_as_the_z_up_frame_does(walking):
+    """Upright from the camera's own rotation, the forecast is the z-up one, seen."""
+    predictor = Predictor.load(engine='numpy')
+    history = walking[None, :50]
+    seen = up_axis.optical_view(history)
+    rotation = up_axis.rotation_to_z(CAMERA_UP)
+    upright = up_axis.forecast_upright(predictor, seen, 50, rotation=rotation)
+    # The upright frame is the z-up one turned about z and moved: the same forecast.
+    plain = predictor.forecast(history, 50)
+    expected = up_axis.optical_view(plain.poses)
+    steps = predictor.history_frames + 50
+    assert_close(upright.poses, expected, tolerance(np.abs(expected).max(), steps),
+                 'camera-frame forecast (m)')
+    assert_close(upright.label_probs, plain.label_probs, tolerance(1.0, steps),
+                 'label probabilities')
