@@ -22,4 +22,4 @@
     max_range: 50.0                # m from the input frame's origin beyond which joints are
                                    # implausible (a map frame of a large hall may need more)
     up_axis: z                     # the input frame's up: z (REP 103: map, odom, base_link)
-                                   # or auto (the people's torsos tell: a camera's own frame)
+                                   # or auto (the people's torsos and feet tell: a camera's frame)

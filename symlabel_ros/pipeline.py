@@ -35,7 +35,7 @@ from symlabel_ros.up_axis import NOT_Z_UP_DEG, rotation_to_z, UpEstimate
 NANOSEC_PER_SEC = 1_000_000_000
 # Horizons offered (s): forecasts past the trained 1 s settle (body.settle), up to 4 s.
 HORIZON_RANGE_S = (0.1, 4.0)
-# z: the input frame's up is +z (REP 103); auto: the people's torsos say where up is.
+# z: the input frame's up is +z (REP 103); auto: the people's torsos and feet tell it.
 UP_AXES = ('z', 'auto')
 
 
@@ -189,12 +189,12 @@ class ForecastPipeline:
         if header.frame_id != self._up_frame:
             self.up.reset()
             self._up_frame = header.frame_id
-        taken = []
+        taken = {}
         for person_id, joints in observation.bodies.items():
             added = self.tracks.add(person_id, stamp, joints)
             if added.accepted:
                 result.accepted = True
-                taken.append(joints)
+                taken[person_id] = joints
             for reason in added.reasons:
                 result.counted[reason.value] += 1
                 if reason in RESETS:

@@ -42,12 +42,18 @@ def test_the_optical_view_looks_forward_along_z_with_y_down():
     assert angle_deg(CAMERA_UP, [0.0, -1.0, 0.0]) == pytest.approx(up_axis.K4A_TILT_DEG)
 
 
+def observe(estimate, joints, start: float = 0.0, person=1):
+    """Feed one person's 50 Hz frames [F, 17, 3] to an estimate."""
+    for k, frame in enumerate(joints):
+        estimate.add(start + k * 0.02, {person: frame})
+
+
 def test_a_walking_person_tells_a_camera_frame_from_a_z_up_one(walking):
     camera, robot = up_axis.UpEstimate(), up_axis.UpEstimate()
     seen = up_axis.optical_view(walking)
     for k in range(len(walking)):
-        camera.add(k * 0.02, seen[k:k + 1])
-        robot.add(k * 0.02, walking[k:k + 1])
+        camera.add(k * 0.02, {1: seen[k]})
+        robot.add(k * 0.02, {1: walking[k]})
         if k + 1 < up_axis.SETTLED_TORSOS:
             assert camera.up is None and robot.off_z_deg() is None
     assert angle_deg(camera.up, CAMERA_UP) < 5.0
@@ -59,12 +65,12 @@ def test_torsos_that_are_no_torsos_are_ignored_and_reset_forgets(walking):
     estimate = up_axis.UpEstimate()
     broken = walking[:40].copy()
     broken[:, JOINT_INDEX['neck']] = np.nan
-    estimate.add(0.0, broken)
-    collapsed = walking[:40].copy()
+    observe(estimate, broken)
+    collapsed = walking[40:80].copy()
     collapsed[:, JOINT_INDEX['neck']] = collapsed[:, JOINT_INDEX['pelvis']]
-    estimate.add(0.1, collapsed)
+    observe(estimate, collapsed, 0.8)
     assert estimate.up is None
-    estimate.add(0.2, walking[:40])
+    observe(estimate, walking[80:120], 1.6)
     assert estimate.up is not None
     estimate.reset()
     assert estimate.up is None
@@ -72,9 +78,32 @@ def test_torsos_that_are_no_torsos_are_ignored_and_reset_forgets(walking):
 
 def test_old_torsos_fade(walking):
     estimate = up_axis.UpEstimate(time_constant=1.0)
-    estimate.add(0.0, up_axis.optical_view(walking[:100]))
-    estimate.add(20.0, walking[:100])   # the camera was turned upright 20 s later
+    observe(estimate, up_axis.optical_view(walking[:100]))
+    observe(estimate, walking[:100], 20.0)   # the camera was turned upright 20 s later
     assert estimate.off_z_deg() < 5.0
+
+
+def test_resting_feet_correct_the_lean_of_people_at_play(cmu_root):
+    """On every test recording, torsos and feet beat torsos alone, most where people lean."""
+    torso_only, both = {}, {}
+    for seq in dataset.load_cmu(cmu_root, 'test'):
+        if len(seq.joints) < 100:
+            continue
+        estimate = up_axis.UpEstimate(time_constant=np.inf)
+        observe(estimate, seq.joints)
+        torsos = seq.joints[:, JOINT_INDEX['neck']] - seq.joints[:, JOINT_INDEX['pelvis']]
+        mean = (torsos / np.linalg.norm(torsos, axis=-1, keepdims=True)).mean(axis=0)
+        torso_only.setdefault(seq.action, []).append(angle_deg(mean, [0, 0, 1]))
+        both.setdefault(seq.action, []).append(estimate.off_z_deg())
+    for action in sorted(both):
+        print(f'{action}: torsos {np.mean(torso_only[action]):.1f} deg, torsos and feet '
+              f'{np.mean(both[action]):.1f} deg off up (mean over recordings)')
+    over_actions = {name: np.mean([np.mean(v) for v in errors.values()])
+                    for name, errors in (('torsos', torso_only), ('both', both))}
+    print(f'mean over actions: {over_actions}')
+    assert over_actions['both'] < 0.5 * over_actions['torsos']
+    assert max(max(v) for v in both.values()) < 10.0
+    assert np.mean(both['basketball']) < 0.5 * np.mean(torso_only['basketball'])
 
 
 def test_a_camera_frame_forecasts_as_the_z_up_frame_does(walking):

@@ -40,9 +40,9 @@ class Change:
     ``limit`` the largest ratio of the 1 s error to the unchanged split's that the
     generalisation issue allows (None: reported, no target). ``steps``: the changes
     ``apply`` makes one after the other (a whole rig), the person's first, then the
-    tracker's input-only ones, which the truth does not get. ``up_from_torsos``: the
-    method forecasts in the frame that the people's mean torso direction turns upright,
-    as the node does with ``up_axis`` auto.
+    tracker's input-only ones, which the truth does not get. ``up_from_people``: the
+    method forecasts in the frame that the people's up (``up_axis.UpEstimate``) turns
+    upright, as the node does with ``up_axis`` auto.
     """
 
     name: str
@@ -52,7 +52,7 @@ class Change:
     kind: str = 'body'       # frame, body, noise, idle, onset or rig
     limit: Optional[float] = None
     steps: Tuple['Change', ...] = ()
-    up_from_torsos: bool = False
+    up_from_people: bool = False
 
     @property
     def keeps_motion(self) -> bool:
@@ -122,10 +122,11 @@ class _Upright:
                                         self.rotation)
 
 
-def _torso_rotation(observed: np.ndarray) -> np.ndarray:
-    """Return the rotation into the upright frame of every observed torso (settled)."""
+def _up_rotation(observed: np.ndarray) -> np.ndarray:
+    """Return the rotation upright by every observed window (the settled estimate)."""
     estimate = up_axis.UpEstimate(time_constant=np.inf)
-    estimate.add(0.0, observed.reshape(-1, *observed.shape[-2:]))
+    for k in range(observed.shape[1]):   # each window a person, its frames at 50 Hz
+        estimate.add(k / RATE_HZ, dict(enumerate(observed[:, k])))
     return up_axis.rotation_to_z(estimate.up)
 
 
@@ -202,7 +203,7 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
                _drifting_idle(0.02, 0.01, 0.2), kind='idle'),
         Change('starts moving 0.1 s before now', _onset(0.1), kind='onset'),
         Change("a camera's optical frame, 6 deg down (up_axis auto)", _camera, kind='frame',
-               up_from_torsos=True),
+               up_from_people=True),
     ]
     if h36m_skeleton:
         out.insert(7, Change('H3.6M S1 body', _h36m_body(h36m_skeleton)))
@@ -268,7 +269,7 @@ def run(test_set, methods: Dict[str, object], forecast, score,
     for change in [Change('none', lambda w, o, r: w, kind='none')] + list(
             transforms(h36m_skeleton)):
         observed, truth = changed_windows(change, test_set.observed, test_set.future, seed)
-        rotation = _torso_rotation(observed) if change.up_from_torsos else None
+        rotation = _up_rotation(observed) if change.up_from_people else None
         # Scored upright (the feet's floor is along up), as scaled bodies are scaled back.
         back = _scoring_view(observed, change, rotation)
         changed = replace(test_set, observed=back(observed), future=back(truth))

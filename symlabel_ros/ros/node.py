@@ -117,7 +117,7 @@ START_UP_PARAMETERS = (
     ('max_range', 50.0, 'm from the input frame origin beyond which joints are rejected',
      (1.0, 1000.0)),
     ('up_axis', 'z', "the input frame's up: " + ' or '.join(UP_AXES)
-     + " (z: REP 103; auto: the people's torsos tell, for a camera's own frame)", None),
+     + " (z: REP 103; auto: the people's torsos and feet tell, for a camera's frame)", None),
 )
 # Changeable at run time (ros2 param set); warmup too, whose default is the model's.
 RUN_TIME_PARAMETERS = (
