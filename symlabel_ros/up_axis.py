@@ -29,6 +29,9 @@ from symlabel_ros.skeleton import JOINT_INDEX
 PELVIS, NECK = JOINT_INDEX['pelvis'], JOINT_INDEX['neck']
 ANKLES = (JOINT_INDEX['l_ankle'], JOINT_INDEX['r_ankle'])
 TIME_CONSTANT_S = 30.0    # the estimate forgets older torsos with this time constant
+# Up is solved again at most this often (s of stamps): every message checks it, and over
+# a second of a 30 s memory it moves by a thirtieth at most.
+REFRESH_S = 1.0
 SETTLED_TORSOS = 25       # torsos (about 1 s of one person at 30 Hz) before it counts
 MIN_TORSO_M = 0.1         # shorter pelvis-neck spans are tracking faults, not torsos
 # An ankle slower than this rests on the floor; frames further apart say nothing of speed.
@@ -60,6 +63,7 @@ class UpEstimate:
         self._squares = np.zeros((2, 3, 3))     # their count, and of their outer products
         self._stamp: Optional[float] = None
         self._last: Dict[object, tuple] = {}   # person: (stamp, ankles [2, 3])
+        self._solved: Optional[tuple] = None   # (stamp, up) of the last solution
 
     def add(self, stamp: float, bodies: Dict[object, np.ndarray]) -> None:
         """Add the people {id: joints [17, 3] (m)} observed at ``stamp`` (s)."""
@@ -99,6 +103,11 @@ class UpEstimate:
         """Return the frame's up direction (unit [3]) once enough torsos were seen, or None."""
         if self._weight < SETTLED_TORSOS or not np.linalg.norm(self._torsos):
             return None
+        if self._solved is None or not 0.0 <= self._stamp - self._solved[0] < REFRESH_S:
+            self._solved = (self._stamp, self._solve())
+        return self._solved[1]
+
+    def _solve(self) -> np.ndarray:
         torso = self._torsos / self._weight
         counts = self._contacts[:, 3]
         if counts.sum() >= 2.0:
@@ -148,20 +157,24 @@ def back_from_upright(points: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     return np.einsum('pji,p...j->p...i', rotation, points)
 
 
-def optical_view(points: np.ndarray, tilt_deg: float = K4A_TILT_DEG,
-                 height_m: float = 1.5) -> np.ndarray:
+def optical_axes(tilt_deg: float = K4A_TILT_DEG) -> np.ndarray:
     """
-    Return points [..., 3] of a z-up frame as a camera sees them in its optical frame.
+    Return the rotation [3, 3] from a z-up frame to a camera's optical axes.
 
-    The camera sits ``height_m`` above the frame's origin and looks along +x,
-    ``tilt_deg`` down; its optical frame has x right, y down, z forward (the Azure
-    Kinect driver's ``depth_camera_link``).
+    The camera looks along +x, ``tilt_deg`` down; its optical frame has x right, y down,
+    z forward (the Azure Kinect driver's ``depth_camera_link``). Its row 1 negated is the
+    camera's view of up.
     """
     t = np.radians(tilt_deg)
     forward, left, up = [np.cos(t), 0.0, -np.sin(t)], [0.0, 1.0, 0.0], [np.sin(t), 0.0,
                                                                         np.cos(t)]
-    axes = np.array([np.negative(left), np.negative(up), forward])   # x right, y down, z
-    return (np.asarray(points) - [0.0, 0.0, height_m]) @ axes.T
+    return np.array([np.negative(left), np.negative(up), forward])   # x right, y down, z
+
+
+def optical_view(points: np.ndarray, tilt_deg: float = K4A_TILT_DEG,
+                 height_m: float = 1.5) -> np.ndarray:
+    """Return points [..., 3] of a z-up frame as a camera ``height_m`` up sees them."""
+    return (np.asarray(points) - [0.0, 0.0, height_m]) @ optical_axes(tilt_deg).T
 
 
 def forecast_upright(method, history: np.ndarray, horizon_frames: int, warmup=None,

@@ -171,8 +171,7 @@ def test_up_axis_auto_turns_the_camera_frame_upright_and_a_new_frame_starts_over
     for o in walking_observations(cmu_root, 'depth_camera_link', up_axis.optical_view):
         assert not pipe.ingest(o).counted
     rotation = pipe.upright_rotation()
-    camera_up = up_axis.optical_view(np.array([0.0, 0.0, 1.0])) - up_axis.optical_view(
-        np.zeros(3))
+    camera_up = up_axis.optical_axes() @ [0.0, 0.0, 1.0]
     assert np.degrees(np.arccos((rotation @ camera_up)[2])) < 5.0
     assert pipe.ingest(walking_observations(cmu_root, 'base_link')[-1]).accepted
     assert pipe.upright_rotation() is None   # one torso of the new frame: not settled yet

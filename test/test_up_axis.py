@@ -10,9 +10,7 @@ from symlabel_ros import dataset, up_axis
 from symlabel_ros.predictor import Predictor
 from symlabel_ros.skeleton import JOINT_INDEX
 
-# +z of the z-up frame as the camera of optical_view sees it (up is rotation-only).
-CAMERA_UP = up_axis.optical_view(np.array([0.0, 0.0, 1.0])) - up_axis.optical_view(
-    np.zeros(3))
+CAMERA_UP = up_axis.optical_axes() @ [0.0, 0.0, 1.0]   # up, as the camera sees it
 
 
 @pytest.fixture(scope='module')

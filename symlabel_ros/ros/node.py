@@ -148,11 +148,12 @@ class SymlabelNode(Node):
         tracks = PersonTracks(self._predictor.history_frames, self._param('max_gap'),
                               self._param('track_timeout'), self._param('max_persons'),
                               self._param('predict_every'), self._param('max_range'))
-        up_axis = self._param('up_axis')
-        if up_axis not in UP_AXES:
-            raise StartupError(f'up_axis must be one of {UP_AXES}, got {up_axis!r}')
-        self._pipeline = ForecastPipeline(tracks, self._predictor.label_names,
-                                          self._param('stamp_tolerance'), up_axis=up_axis)
+        try:
+            self._pipeline = ForecastPipeline(tracks, self._predictor.label_names,
+                                              self._param('stamp_tolerance'),
+                                              up_axis=self._param('up_axis'))
+        except ValueError as error:   # an up_axis it does not know
+            raise StartupError(str(error)) from None
         self._horizon, self._warmup = self._param('horizon'), self._param('warmup')
         self._publish_markers = self._param('publish_markers')
         refusal = horizon_refusal(self._horizon, self._pipeline.tracks.predict_every)
