@@ -360,15 +360,21 @@ def camera_run(cmu_root):
 
 
 def pelvis_errors_at_1s(run, clouds) -> np.ndarray:
-    """Distance of the forecast pelvis 1 s ahead from where the person then was (m)."""
+    """
+    Distance of the forecast's last pelvis (about 1 s ahead) from where the person then was.
+
+    Times ahead count from the header stamp, and the 50 Hz grid need not meet it, so the
+    last point lies up to a frame short of 1 s: the truth is read at its own time.
+    """
     out = []
     for cloud in clouds:
         points = messages.cloud_array(cloud)
-        pelvis = points[(points['joint'] == 0) & (np.abs(points['t'] - 1.0) < 1e-3)]
-        then = run.seen[int(round((stamp_seconds(cloud.header.stamp) - STAMP0 + 1.0)
+        pelvis = points[points['joint'] == 0]
+        end = pelvis[np.argmax(pelvis['t'])]
+        then = run.seen[int(round((stamp_seconds(cloud.header.stamp) - STAMP0 + end['t'])
                                   * run.rate))][0]
-        out.append(np.linalg.norm([pelvis['x'][0] - then[0], pelvis['y'][0] - then[1],
-                                   pelvis['z'][0] - then[2]]))
+        out.append(np.linalg.norm([end['x'] - then[0], end['y'] - then[1],
+                                   end['z'] - then[2]]))
     return np.array(out)
 
 
