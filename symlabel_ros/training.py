@@ -47,7 +47,7 @@ FORECASTER_PAST = ('truth', 'labeler')
 class TrainConfig:
     """Everything a training run depends on; a YAML file or flags override it."""
 
-    data: str = dataset.DEFAULT_CMU_ROOT
+    data: str = dataset.DEFAULT_CMU_ROOT   # a CMU-Mocap or Human3.6M root (dataset.load)
     output: str = 'symlabel_ros/models/default.pt'
     checkpoint: str = 'checkpoints/last.pt'
     label_scheme: str = 'kinematic'
@@ -468,6 +468,18 @@ def initial_model(cfg: TrainConfig, train_seqs):
     return base.net.train(), base.label_scheme, record, cfg
 
 
+def _check_labelled(scheme, sequences, root) -> None:
+    """Refuse a scheme of frame-wise data set labels (h36m11) where a sequence has none."""
+    if scheme.name != 'h36m11':
+        return
+    unlabelled = list(dict.fromkeys(s.name for s in sequences if s.labels is None))
+    if unlabelled:
+        raise SystemExit(f"label scheme h36m11 needs the authors' label files below {root} "
+                         f'({dataset.H36M_LABEL_PREFIX}S1_walking_1.txt for S1/walking_1); '
+                         f'none for {", ".join(unlabelled[:3])}'
+                         + (f' and {len(unlabelled) - 3} more' if len(unlabelled) > 3 else ''))
+
+
 def _graft(net: SymLabelNet, cfg: TrainConfig) -> str:
     """Graft the f_G of the model file ``generator_from`` into ``net``; its weights' hash."""
     source = Predictor.load(cfg.generator_from, engine='torch')
@@ -485,11 +497,12 @@ def train(cfg: TrainConfig, resume: bool = False) -> dict:
     torch.set_num_threads(cfg.threads)
     rng = np.random.default_rng(cfg.seed)
     started = time.time()
-    train_seqs = dataset.load_cmu(cfg.data, 'train')
-    val_seqs = dataset.load_cmu(cfg.data, 'validation')
+    train_seqs = dataset.load(cfg.data, 'train')
+    val_seqs = dataset.load(cfg.data, 'validation')
     if cfg.train_on_validation:
         train_seqs = train_seqs + val_seqs
     net, scheme, base, cfg = initial_model(cfg, train_seqs)
+    _check_labelled(scheme, train_seqs + val_seqs, cfg.data)
     sampler = WindowSampler(train_seqs, scheme, cfg, rng)
     val_joints, val_labels = validation_windows(val_seqs, scheme, cfg)
     epoch, history, best = 0, [], None

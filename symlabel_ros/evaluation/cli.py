@@ -15,7 +15,7 @@ from symlabel_ros.evaluation import collision_eval, robustness
 from symlabel_ros.evaluation.methods import ALL_METHODS, build_methods, KNOWN_METHODS, \
     MethodUnavailable, ORACLE_METHOD
 from symlabel_ros.evaluation.plots import plot_errors, plot_examples
-from symlabel_ros.evaluation.protocols import PROTOCOLS
+from symlabel_ros.evaluation.protocols import PROTOCOLS, scale_note
 from symlabel_ros.evaluation.reports import markdown, robust_markdown
 from symlabel_ros.evaluation.scoring import evaluate, evaluate_robust
 
@@ -25,7 +25,9 @@ def _parser() -> argparse.ArgumentParser:
         prog='symlabel_eval',
         description='Evaluate the forecaster and the baselines on a test split: MPJPE '
                     '(world and pelvis-relative) at 80-1000 ms, NPSS, label accuracy.')
-    parser.add_argument('--data', required=True, help='CMU-Mocap folder (train/, test/)')
+    parser.add_argument('--data', required=True,
+                        help='CMU-Mocap folder (train/, test/) or Human3.6M folder (S1/, '
+                             'S5/, ..., skeleton.json and the label11 files)')
     parser.add_argument('--split', default='test', choices=dataset.SPLITS)
     parser.add_argument('--protocol', default='strided', choices=sorted(PROTOCOLS),
                         help='strided (default): every window at stride 10; 8/256: '
@@ -35,7 +37,8 @@ def _parser() -> argparse.ArgumentParser:
                              'of the guard on the clips streamed past robot spheres')
     parser.add_argument('--h36m-skeleton', default=None,
                         help="Human3.6M skeleton.json for the robust protocol's second "
-                             'body (default: h36m_format/skeleton.json beside --data)')
+                             'body (default: h36m_format/skeleton.json beside a CMU '
+                             "--data, a Human3.6M one's own)")
     parser.add_argument('--stride', type=int, default=None,
                         help='window stride of the strided and long protocols (10)')
     parser.add_argument('--model', default=None,
@@ -82,9 +85,10 @@ def main(argv=None) -> int:
     if unknown or not names:
         parser.error(f'unknown method(s) {", ".join(unknown)}; '
                      f'known: {", ".join(KNOWN_METHODS)}')
-    folder = Path(args.data) / ('test' if args.split == 'test' else 'train')
-    if not folder.is_dir():
-        parser.error(f'{args.data} is not a CMU-Mocap folder: {folder} is missing')
+    try:
+        dataset.check_root(args.data, args.split)
+    except ValueError as error:
+        parser.error(str(error))
     protocol = PROTOCOLS[args.protocol]
     if args.keep and args.protocol in ('robust', 'collision'):
         parser.error('--keep is for the strided, 8, 256 and long protocols')
@@ -108,14 +112,14 @@ def main(argv=None) -> int:
     if args.protocol == 'collision':
         return _main_collision(args, methods, log)
     try:
-        sequences = dataset.load_cmu(args.data, args.split)
+        sequences = dataset.load(args.data, args.split)
         evaluation = evaluate(sequences, protocol, methods, args.batch, args.warmup,
                               skipped, log)
     except (OSError, ValueError) as error:
         log(f'error: {error}')
         return 2
-    evaluation.report['data'] = str(args.data)
-    evaluation.report['split'] = args.split
+    evaluation.report.update(data=str(args.data), split=args.split,
+                             scale=scale_note(args.data))
     if args.keep:
         try:
             kept = keep_methods(evaluation.report, json.loads(Path(args.keep).read_text()))
@@ -158,16 +162,17 @@ def _main_robust(args, methods, skipped, log) -> int:
     """``--protocol robust``: the report as markdown (stdout, --markdown) and JSON."""
     h36m = args.h36m_skeleton
     if h36m is None:
-        beside = Path(args.data).parent / 'h36m_format' / 'skeleton.json'
+        beside = (Path(args.data) / 'skeleton.json' if dataset.is_h36m(args.data)
+                  else Path(args.data).parent / 'h36m_format' / 'skeleton.json')
         h36m = str(beside) if beside.is_file() else None
     try:
-        sequences = dataset.load_cmu(args.data, args.split)
+        sequences = dataset.load(args.data, args.split)
         report = evaluate_robust(sequences, methods, args.batch, h36m, skipped, log,
                                  args.draw)
     except (OSError, ValueError) as error:
         log(f'error: {error}')
         return 2
-    report['data'], report['split'] = str(args.data), args.split
+    report.update(data=str(args.data), split=args.split, scale=scale_note(args.data))
     text = robust_markdown(report)
     print(text)
     if args.json:
@@ -182,7 +187,7 @@ def _main_collision(args, methods, log) -> int:
     streams = {name: collision_eval.forecasting(m) for name, m in methods.items()}
     streams['true_future'] = collision_eval.true_future
     try:
-        sequences = dataset.load_cmu(args.data, args.split)
+        sequences = dataset.load(args.data, args.split)
         report = collision_eval.evaluate(sequences, streams, GuardLimits())
     except (OSError, ValueError) as error:
         log(f'error: {error}')

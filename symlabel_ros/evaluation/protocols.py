@@ -12,6 +12,12 @@ from symlabel_ros.resample import RATE_HZ
 OBSERVED_FRAMES = 50
 SCALE_NOTE = ("CMU-Mocap at 1 ASF unit = 0.0254/0.45 m (not the literature's 70 mm "
               'scale), global translation kept')
+H36M_SCALE_NOTE = 'Human3.6M in its own millimetres, global translation kept'
+
+
+def scale_note(root) -> str:
+    """Return the units note of the reports on a data root."""
+    return H36M_SCALE_NOTE if dataset.is_h36m(root) else SCALE_NOTE
 
 
 @dataclass(frozen=True)

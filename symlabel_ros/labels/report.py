@@ -49,12 +49,15 @@ def label_report(sequences, scheme: Optional[LabelScheme] = None,
 
 def load_by_folder(root, split: str) -> list:
     """
-    Load a CMU split as training does, with each sequence's action its folder's name.
+    Load a split as training does, with each CMU sequence's action its folder's name.
 
     Unlike ``dataset.load_cmu``'s default this keeps ``walking_extra`` apart from
     ``walking``; files are split at capture glitches as training splits them, so the
-    shares are those of the labels training learns from.
+    shares are those of the labels training learns from. A Human3.6M root loads as
+    ``dataset.load`` loads it.
     """
+    if dataset.is_h36m(root):
+        return dataset.load(root, split)
     return dataset.load_cmu(root, split, by_folder=True)
 
 
@@ -171,15 +174,18 @@ def _scheme(args, sequences) -> LabelScheme:
 
 
 def main(argv=None) -> int:
-    """Print the label shares per action folder of a CMU split, and over all of it."""
+    """Print the label shares per action folder of a split, and over all of it."""
     parser = argparse.ArgumentParser(
-        description='Share of each label per action folder of a CMU split.')
-    parser.add_argument('--data', required=True, help='CMU mocap root (cmu_mocap)')
+        description='Share of each label per action folder of a CMU-Mocap or Human3.6M split.')
+    parser.add_argument('--data', required=True,
+                        help='CMU-Mocap root (cmu_mocap) or Human3.6M root (dataset.load)')
     parser.add_argument('--split', default='train',
                         choices=('train', 'validation', 'test'))
-    parser.add_argument('--scheme', default='kinematic', choices=RULE_SCHEMES + CLUSTER_SCHEMES,
+    parser.add_argument('--scheme', default='kinematic',
+                        choices=RULE_SCHEMES + CLUSTER_SCHEMES + ('h36m11',),
                         help='label scheme (default kinematic); a cluster scheme is fitted '
-                        'on the train split as a run on the train files fits it')
+                        'on the train split as a run on the train files fits it; h36m11: '
+                        "the authors' Human3.6M label files")
     parser.add_argument('--clusters', type=int, default=8, metavar='K',
                         help='with a cluster scheme: k (default 8, as training)')
     parser.add_argument('--model', help='the label scheme of this model file instead (the '
@@ -195,10 +201,11 @@ def main(argv=None) -> int:
     parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2],
                         help='with --fits: the fit seeds (default 0 1 2)')
     args = parser.parse_args(argv)
+    data = 'Human3.6M' if dataset.is_h36m(args.data) else 'CMU'
     if args.fits is not None:
         if args.fits < 1:
             parser.error('--fits: K must be >= 1')
-        print(f'k-means fits, k = {args.fits}, CMU {args.split} split')
+        print(f'k-means fits, k = {args.fits}, {data} {args.split} split')
         print(fit_audit(load_by_folder(args.data, args.split), args.fits, args.seeds))
         return 0
     if args.clusters < 1:
@@ -210,11 +217,15 @@ def main(argv=None) -> int:
             label_id(scheme, args.segments)
         except ValueError as error:
             parser.error(f'--segments: {error}')
-    print(f'{scheme.name} labels, CMU {args.split} split (50 Hz frames)')
-    print(label_report(sequences, scheme, min_share=args.min_share))
+    try:   # the h36m11 scheme on data without the authors' label files
+        table = label_report(sequences, scheme, min_share=args.min_share)
+    except ValueError as error:
+        parser.error(f'--scheme {scheme.name}: {error}')
+    print(f'{scheme.name} labels, {data} {args.split} split (50 Hz frames)')
+    print(table)
     common = common_labels(sequences, scheme)
     print(f'{len(common)} labels cover at least 5 % of the frames each: {"; ".join(common)}')
     if args.segments:
-        print(f'\n{args.segments!r} segments, CMU {args.split} split')
+        print(f'\n{args.segments!r} segments, {data} {args.split} split')
         print(segment_audit(sequences, scheme, args.segments))
     return 0
