@@ -7,6 +7,8 @@
     input_format: k4a_markers      # k4a_markers (Azure Kinect / Orbbec) or pose_array
     joint_names: [pelvis, r_hip, r_knee, r_ankle, l_hip, l_knee, l_ankle, spine, thorax,
                   neck, head, l_shoulder, l_elbow, l_wrist, r_shoulder, r_elbow, r_wrist]
+    joint_layout: ''               # a tracker's joints instead: k4abt, femto, zed18, zed34,
+                                   # zed38, coco17 (empty: k4abt marker ids, joint_names poses)
     model_path: ''                 # empty: the bundled weights
     device: cpu                    # cpu or cuda
     engine: process                # CPU inference: process (numpy in a child process), numpy, torch

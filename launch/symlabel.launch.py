@@ -6,9 +6,9 @@ Launch the symlabel node with its parameter file; the guard and RViz2 on request
   ros2 launch symlabel_ros symlabel.launch.py skeletons:=/body_tracking_data rviz:=true
   ros2 launch symlabel_ros symlabel.launch.py guard:=true guard_config:=my_robot.yaml
 
-An empty input_format, horizon or warmup keeps the value of the config file (warmup:
-else the model's own default). rviz:=true where RViz2 is not installed is refused before
-anything starts, so no node is left running without it.
+An empty input_format, joint_layout, up_axis, horizon or warmup keeps the value of the
+config file (warmup: else the model's own default). rviz:=true where RViz2 is not
+installed is refused before anything starts, so no node is left running without it.
 """
 
 import os
@@ -22,8 +22,8 @@ from launch_ros.actions import Node
 
 PACKAGE = 'symlabel_ros'
 # Launch arguments are strings; these become typed parameter overrides when not empty.
-TYPED_OVERRIDES = (('input_format', str), ('horizon', float), ('warmup', int),
-                   ('up_axis', str))
+TYPED_OVERRIDES = (('input_format', str), ('joint_layout', str), ('horizon', float),
+                   ('warmup', int), ('up_axis', str))
 
 
 def _arguments(share: str):
@@ -32,6 +32,9 @@ def _arguments(share: str):
                               description='skeleton input topic (remaps skeletons)'),
         DeclareLaunchArgument('input_format', default_value='',
                               description='k4a_markers or pose_array; empty: from config'),
+        DeclareLaunchArgument('joint_layout', default_value='',
+                              description="a tracker's joints (zed34, zed38, coco17, ...); "
+                                          'empty: from config'),
         DeclareLaunchArgument('config',
                               default_value=os.path.join(share, 'config', 'symlabel.yaml'),
                               description='parameter file of the node'),

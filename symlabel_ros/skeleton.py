@@ -106,11 +106,6 @@ def _entry_weights(entry: TableEntry) -> Dict[int, float]:
     return {int(entry): 1.0}
 
 
-def _blend(a: int, b: int, t: float) -> Dict[int, float]:
-    """Weigh joints a and b for the point a fraction t of the way from a to b."""
-    return {a: 1.0 - t, b: t}
-
-
 # ZED BODY_18 order: NOSE, NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW,
 # L_WRIST, R_HIP, R_KNEE, R_ANKLE, L_HIP, L_KNEE, L_ANKLE, R_EYE, L_EYE, R_EAR, L_EAR.
 _ZED_PELVIS = {8: 0.5, 11: 0.5}
@@ -121,20 +116,39 @@ def _zed_on_spine(t: float) -> Dict[int, float]:
     return {8: 0.5 * (1.0 - t), 11: 0.5 * (1.0 - t), 1: t}
 
 
+# COCO-17 (most 2D keypoint detectors, lifted to 3D): NOSE, L_EYE, R_EYE, L_EAR, R_EAR,
+# L_SHOULDER, R_SHOULDER, L_ELBOW, R_ELBOW, L_WRIST, R_WRIST, L_HIP, R_HIP, L_KNEE,
+# R_KNEE, L_ANKLE, R_ANKLE. No pelvis or spine: they lie between the hips and shoulders.
+def _coco_on_spine(t: float) -> Dict[int, float]:
+    """Weigh COCO joints for a point a fraction t from the mid-hip to the mid-shoulder."""
+    return {11: 0.5 * (1.0 - t), 12: 0.5 * (1.0 - t), 5: 0.5 * t, 6: 0.5 * t}
+
+
+_K4ABT_TABLE = (0, 22, 23, 24, 18, 19, 20, 1, 2, 3, 26, 5, 6, 7, 12, 13, 14)
 SOURCES = {
     'cmu': SkeletonSource('cmu', 38, (0, 8, 9, 10, 2, 3, 4, 14, 15, 18, 19,
                                       21, 22, 23, 30, 31, 32)),
     'h36m': SkeletonSource('h36m', 32, (0, 1, 2, 3, 6, 7, 8, 12, 13, 14, 15,
                                         17, 18, 19, 25, 26, 27)),
-    'k4abt': SkeletonSource('k4abt', 32, (0, 22, 23, 24, 18, 19, 20, 1, 2, 3, 26,
-                                          5, 6, 7, 12, 13, 14)),
+    'k4abt': SkeletonSource('k4abt', 32, _K4ABT_TABLE),
     'zed18': SkeletonSource('zed18', 18, (
         _ZED_PELVIS, 8, 9, 10, 11, 12, 13,
         _zed_on_spine(0.45), _zed_on_spine(0.85), 1, {16: 0.5, 17: 0.5},
         5, 6, 7, 2, 3, 4)),
+    # BODY_34 is the k4abt layout and the two heels after it.
+    'zed34': SkeletonSource('zed34', 34, _K4ABT_TABLE),
+    # BODY_38 has no head joint: the head is the mid-ear point, as for BODY_18.
+    'zed38': SkeletonSource('zed38', 38, (0, 19, 21, 23, 18, 20, 22, 1, 3, 4,
+                                          {8: 0.5, 9: 0.5}, 12, 14, 16, 13, 15, 17)),
+    'coco17': SkeletonSource('coco17', 17, (
+        {11: 0.5, 12: 0.5}, 12, 14, 16, 11, 13, 15,
+        _coco_on_spine(0.45), _coco_on_spine(0.85), {5: 0.5, 6: 0.5}, {3: 0.5, 4: 0.5},
+        5, 7, 9, 6, 8, 10)),
 }
 # Orbbec Femto body tracking publishes the Azure Kinect layout.
 SOURCES['femto'] = SOURCES['k4abt']
+# The layouts trackers publish, which the node reads (its joint_layout parameter).
+TRACKER_LAYOUTS = ('k4abt', 'femto', 'zed18', 'zed34', 'zed38', 'coco17')
 
 K4ABT_JOINT_NAMES = (
     'PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK', 'CLAVICLE_LEFT', 'SHOULDER_LEFT',
@@ -143,6 +157,20 @@ K4ABT_JOINT_NAMES = (
     'HANDTIP_RIGHT', 'THUMB_RIGHT', 'HIP_LEFT', 'KNEE_LEFT', 'ANKLE_LEFT', 'FOOT_LEFT',
     'HIP_RIGHT', 'KNEE_RIGHT', 'ANKLE_RIGHT', 'FOOT_RIGHT', 'HEAD', 'NOSE', 'EYE_LEFT',
     'EAR_LEFT', 'EYE_RIGHT', 'EAR_RIGHT',
+)
+ZED38_JOINT_NAMES = (
+    'PELVIS', 'SPINE_1', 'SPINE_2', 'SPINE_3', 'NECK', 'NOSE', 'LEFT_EYE', 'RIGHT_EYE',
+    'LEFT_EAR', 'RIGHT_EAR', 'LEFT_CLAVICLE', 'RIGHT_CLAVICLE', 'LEFT_SHOULDER',
+    'RIGHT_SHOULDER', 'LEFT_ELBOW', 'RIGHT_ELBOW', 'LEFT_WRIST', 'RIGHT_WRIST', 'LEFT_HIP',
+    'RIGHT_HIP', 'LEFT_KNEE', 'RIGHT_KNEE', 'LEFT_ANKLE', 'RIGHT_ANKLE', 'LEFT_BIG_TOE',
+    'RIGHT_BIG_TOE', 'LEFT_SMALL_TOE', 'RIGHT_SMALL_TOE', 'LEFT_HEEL', 'RIGHT_HEEL',
+    'LEFT_HAND_THUMB_4', 'RIGHT_HAND_THUMB_4', 'LEFT_HAND_INDEX_1', 'RIGHT_HAND_INDEX_1',
+    'LEFT_HAND_MIDDLE_4', 'RIGHT_HAND_MIDDLE_4', 'LEFT_HAND_PINKY_1', 'RIGHT_HAND_PINKY_1',
+)
+COCO17_JOINT_NAMES = (
+    'nose', 'left_eye', 'right_eye', 'left_ear', 'right_ear', 'left_shoulder',
+    'right_shoulder', 'left_elbow', 'right_elbow', 'left_wrist', 'right_wrist', 'left_hip',
+    'right_hip', 'left_knee', 'right_knee', 'left_ankle', 'right_ankle',
 )
 ZED18_JOINT_NAMES = (
     'NOSE', 'NECK', 'R_SHOULDER', 'R_ELBOW', 'R_WRIST', 'L_SHOULDER', 'L_ELBOW', 'L_WRIST',

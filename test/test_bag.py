@@ -357,6 +357,14 @@ def test_nothing_tracked_names_what_was_refused(walking50, tmp_path, capsys):
     assert f'refused or repaired input: {len(walking50)} implausible_distance' in err
 
 
+def test_the_joint_layout_reaches_the_decoder(walking_bag, tmp_path, capsys):
+    """Poses of the canonical 17 read as ZED BODY_18's 18: every message is refused."""
+    code, err = run(capsys, 'analyze', walking_bag, '--output', tmp_path / 'out',
+                    '--joint-layout', 'zed18')
+    assert code == 2 and 'nothing to forecast' in err
+    assert 'wrong_joint_count' in err
+
+
 def test_wrong_topic_or_type_names_what_the_bag_has(walking_bag, tmp_path, capsys):
     code, err = run(capsys, 'analyze', walking_bag, '--topic', '/body_tracking_data',
                     '--output', tmp_path / 'a')

@@ -3,7 +3,7 @@
 """Message adapters and builders: k4a markers, PoseArray, forecast outputs, RViz markers."""
 
 from builtin_interfaces.msg import Duration
-from geometry_msgs.msg import Point, Pose, Transform, Vector3
+from geometry_msgs.msg import Point, Pose, PoseArray, Transform, Vector3
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -13,6 +13,7 @@ from std_msgs.msg import ColorRGBA
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray, UVCoordinate
 
+from symlabel_ros import skeleton as sk
 from symlabel_ros.pipeline import Publication, stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr, markers, messages, outputs
@@ -157,7 +158,7 @@ def test_pose_array_follows_joint_names(deserialise):
     assert len(msg.poses) == 18
     if deserialise:
         msg = from_rosbags(msg, 'geometry_msgs/msg/PoseArray')
-    layout = messages.PoseArrayLayout(names)
+    layout = messages.names_layout(names)
     observation = messages.from_pose_array(msg, layout, person_id=5)
     np.testing.assert_allclose(observation.bodies[5], joints)
 
@@ -165,16 +166,48 @@ def test_pose_array_follows_joint_names(deserialise):
 def test_pose_array_of_the_wrong_length_is_rejected():
     msg = messages.pose_array(HEADER, body(0))
     msg.poses.append(Pose())
-    observation = messages.from_pose_array(msg, messages.PoseArrayLayout(JOINT_NAMES))
+    observation = messages.from_pose_array(msg, messages.names_layout(JOINT_NAMES))
     assert observation.bodies == {}
     assert observation.rejected == {messages.WRONG_JOINT_COUNT: 1}
 
 
+def test_a_tracker_layout_reads_poses_and_marker_ids_in_its_order():
+    joints = body(2)
+    coco = np.zeros((17, 3))   # a COCO-17 PoseArray of the same body: limbs as they are
+    for index, name in enumerate(sk.COCO17_JOINT_NAMES):
+        side, _, part = name.partition('_')
+        if part in ('shoulder', 'elbow', 'wrist', 'hip', 'knee', 'ankle'):
+            coco[index] = joints[sk.JOINT_INDEX[f'{side[0]}_{part}']]
+    msg = PoseArray(header=HEADER, poses=[Pose(position=Point(x=x, y=y, z=z))
+                                          for x, y, z in coco.tolist()])
+    layout = messages.input_layout('pose_array', 'coco17')
+    seen = messages.from_pose_array(msg, layout).bodies[0]
+    for part in ('l_knee', 'r_wrist', 'l_shoulder'):
+        np.testing.assert_allclose(seen[sk.JOINT_INDEX[part]], joints[sk.JOINT_INDEX[part]])
+    hips = joints[[sk.JOINT_INDEX['l_hip'], sk.JOINT_INDEX['r_hip']]].mean(0)
+    np.testing.assert_allclose(seen[sk.JOINT_INDEX['pelvis']], hips)
+    # Markers with ids body_id * 100 + the ZED BODY_38 index; 38 and over are bad ids.
+    zed = messages.input_layout('k4a_markers', 'zed38')
+    knee = sk.ZED38_JOINT_NAMES.index('RIGHT_KNEE')
+    markers = MarkerArray(markers=[
+        Marker(header=HEADER, id=300 + knee, pose=Pose(position=Point(x=1.0, y=2.0, z=0.5))),
+        Marker(header=HEADER, id=300 + 38)])
+    observation = messages.from_k4a_markers(markers, zed)
+    np.testing.assert_allclose(observation.bodies[3][sk.JOINT_INDEX['r_knee']], (1, 2, 0.5))
+    assert observation.rejected == {messages.BAD_MARKER_ID: 1}
+
+
+def test_unknown_joint_layouts_are_refused_naming_the_known_ones():
+    with pytest.raises(ValueError, match='zed34, zed38, coco17'):
+        messages.input_layout('pose_array', 'openpose25')
+    assert messages.input_layout('k4a_markers') is sk.SOURCES['k4abt']
+
+
 def test_joint_names_must_name_every_canonical_joint_once():
     with pytest.raises(ValueError, match='l_wrist'):
-        messages.PoseArrayLayout([n for n in JOINT_NAMES if n != 'l_wrist'])
+        messages.names_layout([n for n in JOINT_NAMES if n != 'l_wrist'])
     with pytest.raises(ValueError, match='head'):
-        messages.PoseArrayLayout(list(JOINT_NAMES) + ['head'])
+        messages.names_layout(list(JOINT_NAMES) + ['head'])
 
 
 def forecast(persons=2, frames=5):

@@ -18,6 +18,7 @@ import time
 from types import SimpleNamespace
 
 from domains import domain
+from geometry_msgs.msg import Point, Pose, PoseArray
 import numpy as np
 import pytest
 from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_diagnostics,
@@ -25,10 +26,11 @@ from ros_helpers import (cmu_motion, continued, input_type, k4a_ticks, latest_di
                          ros_env, START_TIMEOUT, STOP_TIMEOUT)
 from visualization_msgs.msg import Marker
 
-from symlabel_ros import up_axis
+from symlabel_ros import skeleton as sk, up_axis
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import messages
+from symlabel_ros.skeleton import JOINT_INDEX
 
 WALK = 'test/walking/walking_1.txt'
 WASH = 'test/washwindow/washwindow_1.txt'
@@ -399,6 +401,45 @@ def test_a_camera_frame_with_up_axis_z_is_said_and_counted(camera_run):
     assert np.median(errors) > 0.5   # forecast as if y were up: what the warning is for
 
 
+def as_coco17(joints: np.ndarray) -> np.ndarray:
+    """COCO-17 keypoints [F, 17, 3] of canonical joints: the limbs, the face at the head."""
+    coco = np.empty(joints.shape)
+    for index, name in enumerate(sk.COCO17_JOINT_NAMES):
+        side, _, part = name.partition('_')
+        limb = part in ('shoulder', 'elbow', 'wrist', 'hip', 'knee', 'ankle')
+        coco[:, index] = joints[:, JOINT_INDEX[f'{side[0]}_{part}' if limb else 'head']]
+    return coco
+
+
+def test_a_coco17_pose_array_is_forecast_where_the_person_goes(cmu_root):
+    """A tracker without pelvis or spine (joint_layout coco17), 2.5 s at 30 Hz."""
+    rate = 30.0
+    coco = as_coco17(continued(cmu_motion(cmu_root, WALK, rate), int(4.0 * rate)))
+    run = SimpleNamespace(rate=rate, seen=sk.source('coco17').to_canonical(coco))
+    ticks = [[PoseArray(header=messages.make_header('map', STAMP0 + i / rate),
+                        poses=[Pose(position=Point(x=x, y=y, z=z)) for x, y, z in frame])]
+             for i, frame in enumerate(coco[:int(2.5 * rate)].tolist())]
+    with ros_context(domain(1)) as context:
+        node = NodeProcess(domain(1), dict(PARAMETERS, input_format='pose_array',
+                                           joint_layout='coco17', predict_every=10))
+        probe = Probe(context, PoseArray, ('points', 'diagnostics'))
+        try:
+            probe.wait_for_node(node)
+            probe.publish_paced(ticks, rate)
+            probe.spin_for(0.5)
+            diagnostics = latest_diagnostics(probe)
+        finally:
+            exit_code, log, received = node.stop(), node.output(), probe.received
+            probe.close()
+    assert exit_code == 0, log
+    clouds = [c for _, c in received['points'] if len(c.data)]
+    assert clouds, log
+    errors = pelvis_errors_at_1s(run, clouds)
+    print(f'coco17 PoseArray: pelvis 1 s ahead {np.median(errors):.3f} m off')
+    assert np.median(errors) < 0.25   # the walk covers 1.27 m in that second
+    assert diagnostics['wrong_joint_count'] == '0'
+
+
 def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
     broken = tmp_path / 'broken.pt'
     broken.write_text('not a model')
@@ -408,6 +449,7 @@ def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
         'engine must be one of': {'engine': 'onnx'},
         'is longer than horizon': {'horizon': 0.2, 'predict_every': 20},
         'up_axis must be one of': {'up_axis': 'x'},
+        'joint_layout must be empty or one of': {'joint_layout': 'openpose25'},
     }
     processes = {reason: subprocess.Popen(node_command(parameters),
                                           env=ros_env(domain(2)), stdout=subprocess.PIPE,

@@ -34,7 +34,7 @@ def test_cmu_table_keeps_bone_lengths_and_sides(cmu_root):
     assert np.mean(left > 0) > 0.95
 
 
-@pytest.mark.parametrize('name', ['cmu', 'h36m', 'k4abt', 'zed18'])
+@pytest.mark.parametrize('name', ['cmu', 'h36m', *sk.TRACKER_LAYOUTS])
 def test_tables_are_valid(name):
     src = sk.source(name)
     weights = src.weights
@@ -52,6 +52,49 @@ def test_k4abt_and_zed_map_named_joints():
     zed[sk.ZED18_JOINT_NAMES.index('NECK')] = (0, 0, 1.5)
     canonical = sk.source('zed18').to_canonical(zed)
     assert np.allclose(canonical[sk.JOINT_INDEX['pelvis']], (0, 0, 1))
+    spine, thorax = canonical[sk.JOINT_INDEX['spine'], 2], canonical[sk.JOINT_INDEX['thorax'], 2]
+    assert 1.0 < spine < thorax < 1.5
+
+
+TRACKER_NAMES = {
+    'k4abt': sk.K4ABT_JOINT_NAMES, 'zed18': sk.ZED18_JOINT_NAMES,
+    'zed34': sk.K4ABT_JOINT_NAMES + ('LEFT_HEEL', 'RIGHT_HEEL'),   # BODY_34: k4abt + heels
+    'zed38': sk.ZED38_JOINT_NAMES, 'coco17': sk.COCO17_JOINT_NAMES,
+}
+
+
+def _tokens(name: str) -> frozenset:
+    """'KNEE_LEFT', 'LEFT_KNEE', 'L_KNEE', 'left_knee' and 'l_knee' alike."""
+    words = name.lower().split('_')
+    return frozenset({'left': 'l', 'right': 'r'}.get(w, w) for w in words)
+
+
+@pytest.mark.parametrize('name', sorted(TRACKER_NAMES))
+def test_each_tracker_layout_takes_the_limbs_of_their_own_name(name):
+    """Catches a swapped side or a wrong index: l_knee must be the tracker's left knee."""
+    names = TRACKER_NAMES[name]
+    layout = sk.source(name)
+    assert len(names) == layout.num_joints
+    for joint, entry in zip(sk.JOINT_NAMES, layout.table):
+        if isinstance(entry, int) and joint not in ('spine', 'thorax'):
+            assert _tokens(names[entry]) == _tokens(joint), (name, joint, names[entry])
+        elif isinstance(entry, int):
+            assert 'spine' in _tokens(names[entry]), (name, joint, names[entry])
+
+
+def test_zed38_and_coco17_build_the_joints_they_lack():
+    zed = np.zeros((38, 3))
+    zed[sk.ZED38_JOINT_NAMES.index('LEFT_EAR')] = (0, 0.08, 1.7)
+    zed[sk.ZED38_JOINT_NAMES.index('RIGHT_EAR')] = (0, -0.08, 1.7)
+    assert np.allclose(sk.source('zed38').to_canonical(zed)[sk.JOINT_INDEX['head']],
+                       (0, 0, 1.7))
+    coco = np.zeros((17, 3))
+    for side, y in (('left', 0.1), ('right', -0.1)):
+        coco[sk.COCO17_JOINT_NAMES.index(f'{side}_hip')] = (0, y, 1.0)
+        coco[sk.COCO17_JOINT_NAMES.index(f'{side}_shoulder')] = (0, 2 * y, 1.5)
+    canonical = sk.source('coco17').to_canonical(coco)
+    assert np.allclose(canonical[sk.JOINT_INDEX['pelvis']], (0, 0, 1.0))
+    assert np.allclose(canonical[sk.JOINT_INDEX['neck']], (0, 0, 1.5))
     spine, thorax = canonical[sk.JOINT_INDEX['spine'], 2], canonical[sk.JOINT_INDEX['thorax'], 2]
     assert 1.0 < spine < thorax < 1.5
 

@@ -41,7 +41,7 @@ from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.replay import (BagError, ClipStream, FORMATS, MSG_TYPES, open_bag,
                                      persons_refusal, read_messages,
                                      skeleton_connection, type_name)
-from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+from symlabel_ros.skeleton import NUM_JOINTS, TRACKER_LAYOUTS
 from symlabel_ros.tracking import PersonTracks
 from symlabel_ros.up_axis import forecast_upright, K4A_FRAME_ID, optical_view
 
@@ -111,15 +111,16 @@ def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
 
 # --- analyze: tracking ------------------------------------------------------------------
 
-def decode(reader, connection, fmt: str) -> Iterator[messages.Observation]:
+def decode(reader, connection, fmt: str,
+           joint_layout: str = '') -> Iterator[messages.Observation]:
     """Observations of the skeleton topic, decoded as the node decodes them."""
+    layout = messages.input_layout(fmt, joint_layout)
     if fmt == 'pose_array':
-        layout = messages.PoseArrayLayout(JOINT_NAMES)
         for _, msg in read_messages(reader, connection):
             yield messages.from_pose_array(msg, layout)
         return
     for _, serialised in read_messages(reader, connection, raw=True):
-        yield messages.k4a_cdr_observation(serialised)
+        yield messages.k4a_cdr_observation(serialised, layout)
 
 
 @dataclass
@@ -300,7 +301,7 @@ def prepare_output(out_dir: Path, force: bool) -> None:
 
 
 def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int,
-             up_axis: str = 'z'):
+             up_axis: str = 'z', joint_layout: str = ''):
     """(predictor, pipeline, tracked, topic, format): the bag checked before the model loads."""
     reader = open_bag(path)
     try:
@@ -310,7 +311,7 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int,
         pipeline = ForecastPipeline(
             PersonTracks(predictor.history_frames, predict_every=stride),
             predictor.label_names, require_frame_id=False, up_axis=up_axis)
-        tracked = track(decode(reader, connection, fmt), pipeline,
+        tracked = track(decode(reader, connection, fmt, joint_layout), pipeline,
                         Progress(connection.msgcount, 'reading', 'messages'))
     finally:
         reader.close()
@@ -326,12 +327,12 @@ def read_bag(path, topic: str, fmt: str, model: str, device: str, stride: int,
 def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             horizon: float = 1.0, force: bool = False, model: str = None,
             device: str = 'cpu', outputs: Sequence[str] = tuple(OUTPUT_NAMES),
-            robot: str = None, up_axis: str = 'z') -> Dict:
+            robot: str = None, up_axis: str = 'z', joint_layout: str = '') -> Dict:
     """Analyse a bag into output/; return the report's summary."""
     start = time.monotonic()
     guard = StreamGuard(*load_robot(robot)) if robot else None
     predictor, pipeline, tracked, topic, fmt = read_bag(bag, topic, fmt, model, device,
-                                                        stride, up_axis)
+                                                        stride, up_axis, joint_layout)
     output = Path(output)
     prepare_output(output, force)
     with BagWriter(output / FORECAST_BAG) as writer:
@@ -344,7 +345,7 @@ def analyze(bag, output, topic: str = None, fmt: str = None, stride: int = 1,
             'frame_id': tracked.frame_id, 'start_stamp': tracked.first_ns * 1e-9,
             'duration_s': round((tracked.last_ns - tracked.first_ns) * 1e-9, 3),
             'input_messages': tracked.inputs, 'input_problems': dict(tracked.problems),
-            'stride': stride, 'up_axis': up_axis,
+            'stride': stride, 'up_axis': up_axis, 'joint_layout': joint_layout,
             'history_frames': predictor.history_frames,
             'model': str(model or 'bundled'), 'device': device, 'wall_s': round(wall, 2),
             'speed_frames_per_s': round(forecasts / wall, 1),
@@ -394,6 +395,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                           help='s forecast ahead, 0.1-4.0 (default: 1.0)')
     analyzer.add_argument('--up-axis', choices=UP_AXES, default='z',
                           help="the input frame's up, as the node's up_axis (default: z)")
+    analyzer.add_argument('--joint-layout', choices=TRACKER_LAYOUTS, default='',
+                          help="the skeletons' joints, as the node's joint_layout (default: "
+                               "the format's own: k4abt marker ids, canonical poses)")
     analyzer.add_argument('--model', help='model file (default: the bundled weights)')
     analyzer.add_argument('--device', choices=('cpu', 'cuda'), default='cpu',
                           help='(default: cpu)')
@@ -433,7 +437,8 @@ def main(argv: Sequence[str] = None) -> int:
         else:
             summary = analyze(args.bag, args.output, args.topic, args.input_format,
                               args.stride, args.horizon, args.force, args.model,
-                              args.device, args.outputs, args.robot, args.up_axis)
+                              args.device, args.outputs, args.robot, args.up_axis,
+                              args.joint_layout)
             print_summary(summary, args.output)
     except (BagError, ModelFileError, DataFileError, OSError, GeometryError) as error:
         print(f'symlabel_bag: {error}', file=sys.stderr)

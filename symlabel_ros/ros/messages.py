@@ -23,7 +23,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr
 from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, NUM_JOINTS, \
-    SOURCES
+    SkeletonSource, SOURCES, TRACKER_LAYOUTS
 
 K4A = SOURCES['k4abt']
 K4A_ID_STRIDE = 100  # marker id = body_id * 100 + joint index (Azure Kinect ROS driver)
@@ -96,45 +96,46 @@ def _position(pose) -> tuple:
 
 # --- inputs ----------------------------------------------------------------------------
 
-def from_k4a_markers(msg) -> Observation:
+def from_k4a_markers(msg, layout: SkeletonSource = K4A) -> Observation:
     """
     Read the bodies of an Azure Kinect body_tracking_data MarkerArray.
 
-    Markers with a negative id or a joint index beyond the 32 k4abt joints are counted
-    as bad and skipped; joints a body lacks are NaN.
+    Marker id = body_id * 100 + the joint's index in ``layout`` (the k4abt joints, or
+    another tracker's that a relay publishes so). Markers with a negative id or a joint
+    index beyond the layout's are counted as bad and skipped; joints a body lacks are NaN.
     """
     return _k4a_observation(marker_cdr.Markers.of_rows([
         (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id, m.id, m.action,
-         _position(m.pose)) for m in msg.markers]))
+         _position(m.pose)) for m in msg.markers]), layout)
 
 
-def from_k4a_cdr(data: bytes) -> Observation:
+def from_k4a_cdr(data: bytes, layout: SkeletonSource = K4A) -> Observation:
     """
     Read the bodies of a serialised MarkerArray, as ``from_k4a_markers`` does.
 
     Raises marker_cdr.MalformedMessage for bytes that are no MarkerArray.
     """
-    return _k4a_observation(marker_cdr.read_marker_array(data))
+    return _k4a_observation(marker_cdr.read_marker_array(data), layout)
 
 
-def k4a_cdr_observation(data: bytes) -> Observation:
+def k4a_cdr_observation(data: bytes, layout: SkeletonSource = K4A) -> Observation:
     """``from_k4a_cdr``, with malformed bytes a counted rejection instead of an error."""
     try:
-        return from_k4a_cdr(data)
+        return from_k4a_cdr(data, layout)
     except marker_cdr.MalformedMessage:
         return Observation(rejected={MALFORMED_MESSAGE: 1})
 
 
-def _k4a_observation(markers: marker_cdr.Markers) -> Observation:
+def _k4a_observation(markers: marker_cdr.Markers, layout: SkeletonSource) -> Observation:
     """Bodies from the markers' arrays; the header is the first kept marker's."""
     added = markers.actions == _MARKER_ADD
     body, joint = np.divmod(markers.ids, K4A_ID_STRIDE)
-    bad = added & ((markers.ids < 0) | (joint >= K4A.num_joints))
+    bad = added & ((markers.ids < 0) | (joint >= layout.num_joints))
     kept = np.flatnonzero(added & ~bad)
     persons = np.unique(body[kept])
-    joints = np.full((len(persons), K4A.num_joints, 3), np.nan)
+    joints = np.full((len(persons), layout.num_joints, 3), np.nan)
     joints[np.searchsorted(persons, body[kept]), joint[kept]] = markers.positions[kept]
-    bodies = dict(zip(persons.tolist(), K4A.to_canonical(joints)))
+    bodies = dict(zip(persons.tolist(), layout.to_canonical(joints)))
     header = None
     if len(kept):
         first = kept[0]
@@ -145,29 +146,43 @@ def _k4a_observation(markers: marker_cdr.Markers) -> Observation:
     return Observation(header, bodies, {BAD_MARKER_ID: count} if count else {})
 
 
-class PoseArrayLayout:
+def names_layout(joint_names: Sequence[str]) -> SkeletonSource:
     """
-    Where each canonical joint sits in a PoseArray whose poses follow joint_names.
+    Return the layout of poses in the order of ``joint_names`` (a PoseArray's).
 
     Every canonical joint must be named exactly once; other names are poses to ignore.
     """
-
-    def __init__(self, joint_names: Sequence[str]):
-        names = list(joint_names)
-        missing = [n for n in JOINT_NAMES if names.count(n) != 1]
-        if missing:
-            raise ValueError('joint_names must name each canonical joint exactly once; '
-                             f'check: {", ".join(missing)}')
-        self.count = len(names)
-        self.index = np.array([names.index(n) for n in JOINT_NAMES])
+    names = list(joint_names)
+    missing = [n for n in JOINT_NAMES if names.count(n) != 1]
+    if missing:
+        raise ValueError('joint_names must name each canonical joint exactly once; '
+                         f'check: {", ".join(missing)}')
+    return SkeletonSource('joint_names', len(names), tuple(names.index(n) for n in JOINT_NAMES))
 
 
-def from_pose_array(msg, layout: PoseArrayLayout, person_id: int = 0) -> Observation:
+def input_layout(input_format: str, joint_layout: str = '',
+                 joint_names: Sequence[str] = JOINT_NAMES) -> SkeletonSource:
+    """
+    Return what the joints of an input are (the node's joint_layout and joint_names).
+
+    ``joint_layout`` names a tracker's (``skeleton.TRACKER_LAYOUTS``: marker joint ids or
+    pose order); empty, the format's own: k4abt markers, poses after ``joint_names``.
+    ValueError says what is wrong.
+    """
+    if joint_layout:
+        if joint_layout not in TRACKER_LAYOUTS:
+            raise ValueError(f'joint_layout must be empty or one of '
+                             f'{", ".join(TRACKER_LAYOUTS)}, got {joint_layout!r}')
+        return SOURCES[joint_layout]
+    return names_layout(joint_names) if input_format == 'pose_array' else K4A
+
+
+def from_pose_array(msg, layout: SkeletonSource, person_id: int = 0) -> Observation:
     """Read the one person of a PoseArray (orientations ignored); reject a wrong count."""
-    if len(msg.poses) != layout.count:
+    if len(msg.poses) != layout.num_joints:
         return Observation(msg.header, {}, {WRONG_JOINT_COUNT: 1})
     positions = np.array([_position(pose) for pose in msg.poses], dtype=float)
-    return Observation(msg.header, {person_id: positions[layout.index]})
+    return Observation(msg.header, {person_id: layout.to_canonical(positions)})
 
 
 # --- outputs ---------------------------------------------------------------------------
@@ -265,8 +280,8 @@ def k4a_markers(header: Header, bodies: Mapping[int, np.ndarray],
 def pose_array(header: Header, joints: np.ndarray,
                joint_names: Sequence[str] = JOINT_NAMES) -> PoseArray:
     """Build a PoseArray of canonical [17, 3] joints in the order of ``joint_names``."""
-    layout = PoseArrayLayout(joint_names)
-    positions = np.zeros((layout.count, 3))
-    positions[layout.index] = joints
+    layout = names_layout(joint_names)
+    positions = np.zeros((layout.num_joints, 3))
+    positions[list(layout.table)] = joints
     return PoseArray(header=header, poses=[Pose(position=Point(x=x, y=y, z=z))
                                            for x, y, z in positions.tolist()])

@@ -41,7 +41,7 @@ from symlabel_ros.ros import markers, messages, outputs
 from symlabel_ros.ros.input_watch import InputWatch
 from symlabel_ros.ros.parameters import descriptor
 from symlabel_ros.ros.stop_request import run_until_stopped, stop_requests
-from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS
+from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS, TRACKER_LAYOUTS
 from symlabel_ros.tracking import PersonTracks, Reason
 from symlabel_ros.up_axis import forecast_upright
 
@@ -93,8 +93,10 @@ WARNINGS = {
     Doubt.NOT_Z_UP: 'the people stand along another axis than +z of the input frame (a '
                     "camera's optical frame?): forecasts assume REP 103 axes with z up; "
                     'transform the skeletons first, or set up_axis:=auto',
-    messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + k4abt joint',
-    messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names',
+    messages.BAD_MARKER_ID: 'skipped markers whose id is no body_id * 100 + joint index (of '
+                            'k4abt or joint_layout)',
+    messages.WRONG_JOINT_COUNT: 'dropped a PoseArray whose length does not match joint_names '
+                                'or joint_layout',
     messages.MALFORMED_MESSAGE: 'dropped a message that is no well-formed MarkerArray',
 }
 
@@ -104,6 +106,9 @@ START_UP_PARAMETERS = (
     ('input_format', 'k4a_markers', 'skeletons message: ' + ' or '.join(INPUT_FORMATS), None),
     ('joint_names', list(JOINT_NAMES), 'pose_array: the joint of each pose (every canonical '
      'joint once; other names are ignored)', None),
+    ('joint_layout', '', "a tracker's joints instead (" + ', '.join(TRACKER_LAYOUTS)
+     + '): k4a_markers ids body_id * 100 + its joint index, pose_array poses in its order; '
+     "empty: the format's own (k4abt ids, joint_names)", None),
     ('model_path', '', 'model file; empty: the bundled weights', None),
     ('device', 'cpu', 'inference device: cpu or cuda', None),
     ('engine', 'process', 'CPU inference: ' + ', '.join(ENGINES)
@@ -215,16 +220,17 @@ class SymlabelNode(Node):
 
     def _decoder(self):
         input_format = self._param('input_format')
+        if input_format not in INPUT_FORMATS:
+            raise StartupError(f'input_format must be one of {INPUT_FORMATS}, '
+                               f'got {input_format!r}')
+        try:
+            layout = messages.input_layout(input_format, self._param('joint_layout'),
+                                           self._param('joint_names'))
+        except ValueError as error:
+            raise StartupError(str(error)) from None
         if input_format == 'k4a_markers':  # read from the serialised bytes (raw=True)
-            return messages.k4a_cdr_observation
-        if input_format == 'pose_array':
-            try:
-                layout = messages.PoseArrayLayout(self._param('joint_names'))
-            except ValueError as error:
-                raise StartupError(str(error)) from None
-            return lambda msg: messages.from_pose_array(msg, layout)
-        raise StartupError(f'input_format must be one of {INPUT_FORMATS}, '
-                           f'got {input_format!r}')
+            return lambda data: messages.k4a_cdr_observation(data, layout)
+        return lambda msg: messages.from_pose_array(msg, layout)
 
     def _create_interfaces(self):
         raw = self._param('input_format') == 'k4a_markers'
