@@ -345,19 +345,28 @@ def camera_run(cmu_root):
     ticks = k4a_ticks({1: seen[:int(2.5 * rate)]}, rate, STAMP0)
     run = SimpleNamespace(rate=rate, seen=seen)
     for axis in ('auto', 'z'):
-        with ros_context(domain(0)) as context:
-            node = NodeProcess(domain(0), dict(PARAMETERS, predict_every=10, up_axis=axis))
-            probe = Probe(context, input_type('k4a_markers'))
-            try:
-                probe.wait_for_node(node)
-                probe.publish_paced(ticks, rate)
-                probe.spin_for(0.5)
-                diagnostics = latest_diagnostics(probe)
-            finally:
-                setattr(run, axis, SimpleNamespace(
-                    exit_code=node.stop(), log=node.output(), received=probe.received,
-                    diagnostics=diagnostics))
-                probe.close()
+        setattr(run, axis, paced_run(domain(0), dict(PARAMETERS, predict_every=10,
+                                                     up_axis=axis), ticks, rate))
+    return run
+
+
+def paced_run(domain_id: int, parameters: dict, ticks, rate: float,
+              outputs=None) -> SimpleNamespace:
+    """Feed the node ``ticks`` at ``rate``; its exit code, log, outputs, last diagnostics."""
+    kind = type(ticks[0][0])
+    with ros_context(domain_id) as context:
+        node = NodeProcess(domain_id, parameters)
+        probe = Probe(context, kind) if outputs is None else Probe(context, kind, outputs)
+        diagnostics = {}
+        try:
+            probe.wait_for_node(node)
+            probe.publish_paced(ticks, rate)
+            probe.spin_for(0.5)
+            diagnostics = latest_diagnostics(probe)
+        finally:
+            run = SimpleNamespace(exit_code=node.stop(), log=node.output(),
+                                  received=probe.received, diagnostics=diagnostics)
+            probe.close()
     return run
 
 
@@ -419,25 +428,16 @@ def test_a_coco17_pose_array_is_forecast_where_the_person_goes(cmu_root):
     ticks = [[PoseArray(header=messages.make_header('map', STAMP0 + i / rate),
                         poses=[Pose(position=Point(x=x, y=y, z=z)) for x, y, z in frame])]
              for i, frame in enumerate(coco[:int(2.5 * rate)].tolist())]
-    with ros_context(domain(1)) as context:
-        node = NodeProcess(domain(1), dict(PARAMETERS, input_format='pose_array',
-                                           joint_layout='coco17', predict_every=10))
-        probe = Probe(context, PoseArray, ('points', 'diagnostics'))
-        try:
-            probe.wait_for_node(node)
-            probe.publish_paced(ticks, rate)
-            probe.spin_for(0.5)
-            diagnostics = latest_diagnostics(probe)
-        finally:
-            exit_code, log, received = node.stop(), node.output(), probe.received
-            probe.close()
-    assert exit_code == 0, log
-    clouds = [c for _, c in received['points'] if len(c.data)]
-    assert clouds, log
+    fed = paced_run(domain(1), dict(PARAMETERS, input_format='pose_array',
+                                    joint_layout='coco17', predict_every=10),
+                    ticks, rate, ('points', 'diagnostics'))
+    assert fed.exit_code == 0, fed.log
+    clouds = [c for _, c in fed.received['points'] if len(c.data)]
+    assert clouds, fed.log
     errors = pelvis_errors_at_1s(run, clouds)
     print(f'coco17 PoseArray: pelvis 1 s ahead {np.median(errors):.3f} m off')
     assert np.median(errors) < 0.25   # the walk covers 1.27 m in that second
-    assert diagnostics['wrong_joint_count'] == '0'
+    assert fed.diagnostics['wrong_joint_count'] == '0'
 
 
 def test_bad_start_up_settings_exit_with_a_clear_reason(tmp_path):
