@@ -10,7 +10,7 @@ pelvis is the mid-hip point). ``SkeletonSource.to_canonical`` applies the table.
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Dict, Mapping, Sequence, Union
+from typing import Dict, Mapping, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -52,6 +52,8 @@ class SkeletonSource:
     name: str
     num_joints: int
     table: Sequence[TableEntry]
+    # The source's own joint names (the trackers'), which place its joints on a body.
+    joint_names: Sequence[str] = ()
 
     def __post_init__(self):
         if len(self.table) != NUM_JOINTS:
@@ -86,6 +88,26 @@ class SkeletonSource:
         return np.einsum('...rkc,rk->...rc', joints[..., index, :], weight)
 
     @cached_property
+    def canonical_of_joint(self) -> np.ndarray:
+        """
+        Return the canonical joint [num_joints] each source joint sits at, or nearest.
+
+        A joint the table takes alone is that canonical joint; the others go by name
+        (``_nearest_canonical``: the face to the head, a hand to its wrist, a foot to its
+        ankle, a clavicle to the neck). Needs ``joint_names``.
+        """
+        if len(self.joint_names) != self.num_joints:
+            raise ValueError(f'{self.name}: no joint names to place its joints by')
+        direct = {entry: canonical for canonical, entry in enumerate(self.table)
+                  if not isinstance(entry, Mapping)}
+        return np.array([direct[j] if j in direct else _nearest_canonical(self.name, name)
+                         for j, name in enumerate(self.joint_names)])
+
+    def from_canonical(self, joints: np.ndarray) -> np.ndarray:
+        """Place [..., num_joints, 3] source joints on [..., 17, 3] canonical bodies."""
+        return np.asarray(joints)[..., self.canonical_of_joint, :]
+
+    @cached_property
     def _gather(self):
         """
         Source indices and weights [17, K] of each canonical joint.
@@ -100,55 +122,31 @@ class SkeletonSource:
         return np.array(index), np.array(weight)
 
 
+# Source joints the canonical skeleton lacks, by a word of their name: where they sit.
+_NEAREST_BY_WORD = {'nose': 'head', 'eye': 'head', 'ear': 'head', 'head': 'head',
+                    'clavicle': 'neck', 'neck': 'neck', 'spine': 'spine',
+                    'hand': 'wrist', 'handtip': 'wrist', 'thumb': 'wrist', 'index': 'wrist',
+                    'middle': 'wrist', 'pinky': 'wrist',
+                    'foot': 'ankle', 'toe': 'ankle', 'heel': 'ankle'}
+_SIDES = {'left': 'l', 'l': 'l', 'right': 'r', 'r': 'r'}
+
+
+def _nearest_canonical(source: str, name: str) -> int:
+    """Return the canonical joint a source joint of this name sits nearest."""
+    words = name.lower().split('_')
+    side = next((_SIDES[w] for w in words if w in _SIDES), None)
+    part = next((_NEAREST_BY_WORD[w] for w in words if w in _NEAREST_BY_WORD), None)
+    if part is None:
+        raise ValueError(f'{source}: no canonical joint near {name!r}')
+    sided = f'{side}_{part}'
+    return JOINT_INDEX[sided if sided in JOINT_INDEX else part]
+
+
 def _entry_weights(entry: TableEntry) -> Dict[int, float]:
     if isinstance(entry, Mapping):
         return {int(k): float(v) for k, v in entry.items()}
     return {int(entry): 1.0}
 
-
-# ZED BODY_18 order: NOSE, NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW,
-# L_WRIST, R_HIP, R_KNEE, R_ANKLE, L_HIP, L_KNEE, L_ANKLE, R_EYE, L_EYE, R_EAR, L_EAR.
-_ZED_PELVIS = {8: 0.5, 11: 0.5}
-
-
-def _zed_on_spine(t: float) -> Dict[int, float]:
-    """Weigh ZED joints for a point a fraction t from the mid-hip point to NECK."""
-    return {8: 0.5 * (1.0 - t), 11: 0.5 * (1.0 - t), 1: t}
-
-
-# COCO-17 (most 2D keypoint detectors, lifted to 3D): NOSE, L_EYE, R_EYE, L_EAR, R_EAR,
-# L_SHOULDER, R_SHOULDER, L_ELBOW, R_ELBOW, L_WRIST, R_WRIST, L_HIP, R_HIP, L_KNEE,
-# R_KNEE, L_ANKLE, R_ANKLE. No pelvis or spine: they lie between the hips and shoulders.
-def _coco_on_spine(t: float) -> Dict[int, float]:
-    """Weigh COCO joints for a point a fraction t from the mid-hip to the mid-shoulder."""
-    return {11: 0.5 * (1.0 - t), 12: 0.5 * (1.0 - t), 5: 0.5 * t, 6: 0.5 * t}
-
-
-_K4ABT_TABLE = (0, 22, 23, 24, 18, 19, 20, 1, 2, 3, 26, 5, 6, 7, 12, 13, 14)
-SOURCES = {
-    'cmu': SkeletonSource('cmu', 38, (0, 8, 9, 10, 2, 3, 4, 14, 15, 18, 19,
-                                      21, 22, 23, 30, 31, 32)),
-    'h36m': SkeletonSource('h36m', 32, (0, 1, 2, 3, 6, 7, 8, 12, 13, 14, 15,
-                                        17, 18, 19, 25, 26, 27)),
-    'k4abt': SkeletonSource('k4abt', 32, _K4ABT_TABLE),
-    'zed18': SkeletonSource('zed18', 18, (
-        _ZED_PELVIS, 8, 9, 10, 11, 12, 13,
-        _zed_on_spine(0.45), _zed_on_spine(0.85), 1, {16: 0.5, 17: 0.5},
-        5, 6, 7, 2, 3, 4)),
-    # BODY_34 is the k4abt layout and the two heels after it.
-    'zed34': SkeletonSource('zed34', 34, _K4ABT_TABLE),
-    # BODY_38 has no head joint: the head is the mid-ear point, as for BODY_18.
-    'zed38': SkeletonSource('zed38', 38, (0, 19, 21, 23, 18, 20, 22, 1, 3, 4,
-                                          {8: 0.5, 9: 0.5}, 12, 14, 16, 13, 15, 17)),
-    'coco17': SkeletonSource('coco17', 17, (
-        {11: 0.5, 12: 0.5}, 12, 14, 16, 11, 13, 15,
-        _coco_on_spine(0.45), _coco_on_spine(0.85), {5: 0.5, 6: 0.5}, {3: 0.5, 4: 0.5},
-        5, 7, 9, 6, 8, 10)),
-}
-# Orbbec Femto body tracking publishes the Azure Kinect layout.
-SOURCES['femto'] = SOURCES['k4abt']
-# The layouts trackers publish, which the node reads (its joint_layout parameter).
-TRACKER_LAYOUTS = ('k4abt', 'femto', 'zed18', 'zed34', 'zed38', 'coco17')
 
 K4ABT_JOINT_NAMES = (
     'PELVIS', 'SPINE_NAVEL', 'SPINE_CHEST', 'NECK', 'CLAVICLE_LEFT', 'SHOULDER_LEFT',
@@ -172,11 +170,77 @@ COCO17_JOINT_NAMES = (
     'right_shoulder', 'left_elbow', 'right_elbow', 'left_wrist', 'right_wrist', 'left_hip',
     'right_hip', 'left_knee', 'right_knee', 'left_ankle', 'right_ankle',
 )
+ZED34_JOINT_NAMES = (
+    'PELVIS', 'NAVAL_SPINE', 'CHEST_SPINE', 'NECK', 'LEFT_CLAVICLE', 'LEFT_SHOULDER',
+    'LEFT_ELBOW', 'LEFT_WRIST', 'LEFT_HAND', 'LEFT_HANDTIP', 'LEFT_THUMB', 'RIGHT_CLAVICLE',
+    'RIGHT_SHOULDER', 'RIGHT_ELBOW', 'RIGHT_WRIST', 'RIGHT_HAND', 'RIGHT_HANDTIP',
+    'RIGHT_THUMB', 'LEFT_HIP', 'LEFT_KNEE', 'LEFT_ANKLE', 'LEFT_FOOT', 'RIGHT_HIP',
+    'RIGHT_KNEE', 'RIGHT_ANKLE', 'RIGHT_FOOT', 'HEAD', 'NOSE', 'LEFT_EYE', 'LEFT_EAR',
+    'RIGHT_EYE', 'RIGHT_EAR', 'LEFT_HEEL', 'RIGHT_HEEL',
+)
 ZED18_JOINT_NAMES = (
     'NOSE', 'NECK', 'R_SHOULDER', 'R_ELBOW', 'R_WRIST', 'L_SHOULDER', 'L_ELBOW', 'L_WRIST',
     'R_HIP', 'R_KNEE', 'R_ANKLE', 'L_HIP', 'L_KNEE', 'L_ANKLE', 'R_EYE', 'L_EYE', 'R_EAR',
     'L_EAR',
 )
+
+
+# Where the reference body's torso joints sit on the line from the mid-hip point to the
+# mid-shoulder point, as fractions of it (medians over the CMU train files; the pelvis
+# 10 cm above the mid-hip point, the neck above the shoulders: test_skeleton.py checks
+# them). Trackers without these joints (COCO-17, ZED BODY_18) get them there, where the
+# network learned them: a pelvis at the mid-hip point cost 12-14 % at 1 s in the world
+# frame on validation (docs/MODEL.md: trackers without a pelvis).
+TORSO_FRACTIONS = {'pelvis': 0.27, 'spine': 0.57, 'thorax': 0.87, 'neck': 1.32}
+
+
+def _on_torso(hips: Sequence[int], shoulders: Sequence[int], joint: str) -> Dict[int, float]:
+    """Weigh source joints for a torso joint on the mid-hip to mid-shoulder line."""
+    t = TORSO_FRACTIONS[joint]
+    weights = {h: (1.0 - t) / len(hips) for h in hips}
+    weights.update({s: t / len(shoulders) for s in shoulders})
+    return weights
+
+
+def _torso(hips: Sequence[int], shoulders: Sequence[int]) -> Tuple[Dict[int, float], ...]:
+    """Return the table entries of pelvis, spine, thorax and neck, built on the torso line."""
+    return tuple(_on_torso(hips, shoulders, j) for j in ('pelvis', 'spine', 'thorax', 'neck'))
+
+
+# ZED BODY_18 order: NOSE, NECK, R_SHOULDER, R_ELBOW, R_WRIST, L_SHOULDER, L_ELBOW,
+# L_WRIST, R_HIP, R_KNEE, R_ANKLE, L_HIP, L_KNEE, L_ANKLE, R_EYE, L_EYE, R_EAR, L_EAR.
+# Its NECK is the mid-shoulder point.
+_ZED18_PELVIS, _ZED18_SPINE, _ZED18_THORAX, _ZED18_NECK = _torso((8, 11), (1,))
+# COCO-17 (most 2D keypoint detectors, lifted to 3D): NOSE, L_EYE, R_EYE, L_EAR, R_EAR,
+# L_SHOULDER, R_SHOULDER, L_ELBOW, R_ELBOW, L_WRIST, R_WRIST, L_HIP, R_HIP, L_KNEE,
+# R_KNEE, L_ANKLE, R_ANKLE.
+_COCO_PELVIS, _COCO_SPINE, _COCO_THORAX, _COCO_NECK = _torso((11, 12), (5, 6))
+_K4ABT_TABLE = (0, 22, 23, 24, 18, 19, 20, 1, 2, 3, 26, 5, 6, 7, 12, 13, 14)
+SOURCES = {
+    'cmu': SkeletonSource('cmu', 38, (0, 8, 9, 10, 2, 3, 4, 14, 15, 18, 19,
+                                      21, 22, 23, 30, 31, 32)),
+    'h36m': SkeletonSource('h36m', 32, (0, 1, 2, 3, 6, 7, 8, 12, 13, 14, 15,
+                                        17, 18, 19, 25, 26, 27)),
+    'k4abt': SkeletonSource('k4abt', 32, _K4ABT_TABLE, K4ABT_JOINT_NAMES),
+    'zed18': SkeletonSource('zed18', 18, (
+        _ZED18_PELVIS, 8, 9, 10, 11, 12, 13,
+        _ZED18_SPINE, _ZED18_THORAX, _ZED18_NECK, {16: 0.5, 17: 0.5},
+        5, 6, 7, 2, 3, 4), ZED18_JOINT_NAMES),
+    # BODY_34 is the k4abt layout and the two heels after it.
+    'zed34': SkeletonSource('zed34', 34, _K4ABT_TABLE, ZED34_JOINT_NAMES),
+    # BODY_38 has no head joint: the head is the mid-ear point, as for BODY_18.
+    'zed38': SkeletonSource('zed38', 38, (0, 19, 21, 23, 18, 20, 22, 1, 3, 4,
+                                          {8: 0.5, 9: 0.5}, 12, 14, 16, 13, 15, 17),
+                            ZED38_JOINT_NAMES),
+    'coco17': SkeletonSource('coco17', 17, (
+        _COCO_PELVIS, 12, 14, 16, 11, 13, 15,
+        _COCO_SPINE, _COCO_THORAX, _COCO_NECK, {3: 0.5, 4: 0.5},
+        5, 7, 9, 6, 8, 10), COCO17_JOINT_NAMES),
+}
+# Orbbec Femto body tracking publishes the Azure Kinect layout.
+SOURCES['femto'] = SOURCES['k4abt']
+# The layouts trackers publish, which the node reads (its joint_layout parameter).
+TRACKER_LAYOUTS = ('k4abt', 'femto', 'zed18', 'zed34', 'zed38', 'coco17')
 
 
 def source(name: str) -> SkeletonSource:

@@ -173,11 +173,7 @@ def test_pose_array_of_the_wrong_length_is_rejected():
 
 def test_a_tracker_layout_reads_poses_and_marker_ids_in_its_order():
     joints = body(2)
-    coco = np.zeros((17, 3))   # a COCO-17 PoseArray of the same body: limbs as they are
-    for index, name in enumerate(sk.COCO17_JOINT_NAMES):
-        side, _, part = name.partition('_')
-        if part in ('shoulder', 'elbow', 'wrist', 'hip', 'knee', 'ankle'):
-            coco[index] = joints[sk.JOINT_INDEX[f'{side[0]}_{part}']]
+    coco = sk.source('coco17').from_canonical(joints)   # limbs as they are
     msg = PoseArray(header=HEADER, poses=[Pose(position=Point(x=x, y=y, z=z))
                                           for x, y, z in coco.tolist()])
     layout = messages.input_layout('pose_array', 'coco17')
@@ -185,7 +181,9 @@ def test_a_tracker_layout_reads_poses_and_marker_ids_in_its_order():
     for part in ('l_knee', 'r_wrist', 'l_shoulder'):
         np.testing.assert_allclose(seen[sk.JOINT_INDEX[part]], joints[sk.JOINT_INDEX[part]])
     hips = joints[[sk.JOINT_INDEX['l_hip'], sk.JOINT_INDEX['r_hip']]].mean(0)
-    np.testing.assert_allclose(seen[sk.JOINT_INDEX['pelvis']], hips)
+    shoulders = joints[[sk.JOINT_INDEX['l_shoulder'], sk.JOINT_INDEX['r_shoulder']]].mean(0)
+    np.testing.assert_allclose(seen[sk.JOINT_INDEX['pelvis']],   # on the torso line
+                               hips + sk.TORSO_FRACTIONS['pelvis'] * (shoulders - hips))
     # Markers with ids body_id * 100 + the ZED BODY_38 index; 38 and over are bad ids.
     zed = messages.input_layout('k4a_markers', 'zed38')
     knee = sk.ZED38_JOINT_NAMES.index('RIGHT_KNEE')

@@ -30,7 +30,6 @@ from symlabel_ros import skeleton as sk, up_axis
 from symlabel_ros.pipeline import stamp_seconds
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import messages
-from symlabel_ros.skeleton import JOINT_INDEX
 
 WALK = 'test/walking/walking_1.txt'
 WASH = 'test/washwindow/washwindow_1.txt'
@@ -410,21 +409,12 @@ def test_a_camera_frame_with_up_axis_z_is_said_and_counted(camera_run):
     assert np.median(errors) > 0.5   # forecast as if y were up: what the warning is for
 
 
-def as_coco17(joints: np.ndarray) -> np.ndarray:
-    """COCO-17 keypoints [F, 17, 3] of canonical joints: the limbs, the face at the head."""
-    coco = np.empty(joints.shape)
-    for index, name in enumerate(sk.COCO17_JOINT_NAMES):
-        side, _, part = name.partition('_')
-        limb = part in ('shoulder', 'elbow', 'wrist', 'hip', 'knee', 'ankle')
-        coco[:, index] = joints[:, JOINT_INDEX[f'{side[0]}_{part}' if limb else 'head']]
-    return coco
-
-
 def test_a_coco17_pose_array_is_forecast_where_the_person_goes(cmu_root):
     """A tracker without pelvis or spine (joint_layout coco17), 2.5 s at 30 Hz."""
     rate = 30.0
-    coco = as_coco17(continued(cmu_motion(cmu_root, WALK, rate), int(4.0 * rate)))
-    run = SimpleNamespace(rate=rate, seen=sk.source('coco17').to_canonical(coco))
+    layout = sk.source('coco17')   # the limbs as they are, the face at the head
+    coco = layout.from_canonical(continued(cmu_motion(cmu_root, WALK, rate), int(4.0 * rate)))
+    run = SimpleNamespace(rate=rate, seen=layout.to_canonical(coco))
     ticks = [[PoseArray(header=messages.make_header('map', STAMP0 + i / rate),
                         poses=[Pose(position=Point(x=x, y=y, z=z)) for x, y, z in frame])]
              for i, frame in enumerate(coco[:int(2.5 * rate)].tolist())]

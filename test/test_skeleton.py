@@ -51,16 +51,10 @@ def test_k4abt_and_zed_map_named_joints():
     zed[sk.ZED18_JOINT_NAMES.index('L_HIP')] = (0, 0.1, 1)
     zed[sk.ZED18_JOINT_NAMES.index('NECK')] = (0, 0, 1.5)
     canonical = sk.source('zed18').to_canonical(zed)
-    assert np.allclose(canonical[sk.JOINT_INDEX['pelvis']], (0, 0, 1))
-    spine, thorax = canonical[sk.JOINT_INDEX['spine'], 2], canonical[sk.JOINT_INDEX['thorax'], 2]
-    assert 1.0 < spine < thorax < 1.5
-
-
-TRACKER_NAMES = {
-    'k4abt': sk.K4ABT_JOINT_NAMES, 'zed18': sk.ZED18_JOINT_NAMES,
-    'zed34': sk.K4ABT_JOINT_NAMES + ('LEFT_HEEL', 'RIGHT_HEEL'),   # BODY_34: k4abt + heels
-    'zed38': sk.ZED38_JOINT_NAMES, 'coco17': sk.COCO17_JOINT_NAMES,
-}
+    pelvis, spine, thorax = (canonical[sk.JOINT_INDEX[j], 2] for j in ('pelvis', 'spine',
+                                                                       'thorax'))
+    assert np.allclose(canonical[sk.JOINT_INDEX['pelvis'], :2], 0.0)
+    assert 1.0 < pelvis < spine < thorax < 1.5
 
 
 def _tokens(name: str) -> frozenset:
@@ -69,17 +63,39 @@ def _tokens(name: str) -> frozenset:
     return frozenset({'left': 'l', 'right': 'r'}.get(w, w) for w in words)
 
 
-@pytest.mark.parametrize('name', sorted(TRACKER_NAMES))
+@pytest.mark.parametrize('name', sk.TRACKER_LAYOUTS)
 def test_each_tracker_layout_takes_the_limbs_of_their_own_name(name):
     """Catches a swapped side or a wrong index: l_knee must be the tracker's left knee."""
-    names = TRACKER_NAMES[name]
     layout = sk.source(name)
+    names = layout.joint_names
     assert len(names) == layout.num_joints
     for joint, entry in zip(sk.JOINT_NAMES, layout.table):
         if isinstance(entry, int) and joint not in ('spine', 'thorax'):
             assert _tokens(names[entry]) == _tokens(joint), (name, joint, names[entry])
         elif isinstance(entry, int):
             assert 'spine' in _tokens(names[entry]), (name, joint, names[entry])
+
+
+@pytest.mark.parametrize('name', sk.TRACKER_LAYOUTS)
+def test_a_body_placed_in_a_tracker_layout_comes_back_with_its_limbs(name):
+    """from_canonical draws a tracker's joints on a body, as input made for the tests."""
+    layout = sk.source(name)
+    body = np.random.default_rng(0).normal(size=(2, 17, 3))
+    back = layout.to_canonical(layout.from_canonical(body))
+    limbs = [sk.JOINT_INDEX[f'{side}_{part}'] for side in 'lr'
+             for part in ('hip', 'knee', 'ankle', 'shoulder', 'elbow', 'wrist')]
+    np.testing.assert_allclose(back[:, limbs], body[:, limbs])
+    if 'PELVIS' in layout.joint_names:
+        np.testing.assert_allclose(back[:, 0], body[:, 0])
+    else:   # built on the torso line: ZED BODY_18's is up to its NECK, drawn at the neck
+        hips = body[:, [sk.JOINT_INDEX['l_hip'], sk.JOINT_INDEX['r_hip']]].mean(1)
+        top = body[:, [sk.JOINT_INDEX['l_shoulder'], sk.JOINT_INDEX['r_shoulder']]].mean(1) \
+            if name == 'coco17' else body[:, sk.JOINT_INDEX['neck']]
+        np.testing.assert_allclose(back[:, 0],
+                                   hips + sk.TORSO_FRACTIONS['pelvis'] * (top - hips))
+    face = [j for j, n in enumerate(layout.joint_names) if 'EYE' in n.upper()]
+    np.testing.assert_allclose(layout.from_canonical(body)[:, face],
+                               body[:, [sk.JOINT_INDEX['head']] * len(face)])
 
 
 def test_zed38_and_coco17_build_the_joints_they_lack():
@@ -93,10 +109,24 @@ def test_zed38_and_coco17_build_the_joints_they_lack():
         coco[sk.COCO17_JOINT_NAMES.index(f'{side}_hip')] = (0, y, 1.0)
         coco[sk.COCO17_JOINT_NAMES.index(f'{side}_shoulder')] = (0, 2 * y, 1.5)
     canonical = sk.source('coco17').to_canonical(coco)
-    assert np.allclose(canonical[sk.JOINT_INDEX['pelvis']], (0, 0, 1.0))
-    assert np.allclose(canonical[sk.JOINT_INDEX['neck']], (0, 0, 1.5))
-    spine, thorax = canonical[sk.JOINT_INDEX['spine'], 2], canonical[sk.JOINT_INDEX['thorax'], 2]
-    assert 1.0 < spine < thorax < 1.5
+    # On the line from the mid-hip point (z 1.0) to the mid-shoulder point (z 1.5), where
+    # the reference body has them: the pelvis above the hips, the neck above the shoulders.
+    height = {j: canonical[sk.JOINT_INDEX[j], 2] for j in sk.TORSO_FRACTIONS}
+    assert np.allclose(canonical[list(map(sk.JOINT_INDEX.get, height)), :2], 0.0)
+    assert 1.0 < height['pelvis'] < height['spine'] < height['thorax'] < 1.5 < height['neck']
+    assert np.isclose(height['pelvis'], 1.0 + 0.5 * sk.TORSO_FRACTIONS['pelvis'])
+
+
+def test_the_torso_fractions_are_the_reference_body_s(cmu_root):
+    """Where the CMU body's torso joints sit on the mid-hip to mid-shoulder line."""
+    from symlabel_ros import dataset
+    joints = np.concatenate([s.joints for s in dataset.load_cmu(cmu_root, 'train')])
+    index = sk.JOINT_INDEX
+    hips = joints[:, [index['l_hip'], index['r_hip']]].mean(1)
+    line = joints[:, [index['l_shoulder'], index['r_shoulder']]].mean(1) - hips
+    for joint, fraction in sk.TORSO_FRACTIONS.items():
+        along = ((joints[:, index[joint]] - hips) * line).sum(-1) / (line * line).sum(-1)
+        assert abs(np.median(along) - fraction) < 0.01, (joint, np.median(along))
 
 
 def test_nan_source_joint_only_spoils_the_joints_that_use_it():

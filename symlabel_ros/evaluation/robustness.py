@@ -7,9 +7,10 @@ Robots meet other people, other trackers and other frames than CMU's one body an
 floor. This protocol takes the windows of the strided test protocol and applies one
 change at a time (``TRANSFORMS``): the floor moved, the frame moved and turned, a
 tilted sensor, smaller and larger bodies, other bone lengths, the Human3.6M S1 body,
-other trackers' joint placement, tracker jitter, a 30 Hz tracker with jittered stamps,
-dropped frames, people standing idle (through white and through slowly varying tracker
-error) and people who have just started to move; then another rig and person, the
+other trackers' joint placement and COCO-17 keypoints, tracker jitter, a 30 Hz tracker
+with jittered stamps, dropped frames, people standing idle (through white and through
+slowly varying tracker error) and people who have just started to move, a camera's own
+frame; then another rig and person, the
 body, placement, tilt, floor and tracker changes all at once. Every method forecasts
 every changed window; each row is scored as the strided protocol is, beside the
 unchanged split.
@@ -22,7 +23,7 @@ from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from symlabel_ros import augment, body, mocap, up_axis
+from symlabel_ros import augment, body, mocap, skeleton, up_axis
 from symlabel_ros.resample import RATE_HZ
 from symlabel_ros.skeleton import bone_lengths, BONES
 
@@ -130,6 +131,15 @@ def _up_rotation(observed: np.ndarray) -> np.ndarray:
     return up_axis.rotation_to_z(estimate.up)
 
 
+def _keypoints(layout: str):
+    """Draw a tracker's keypoints on the body and read them back as the node does."""
+    source = skeleton.source(layout)
+
+    def apply(windows, observed, rng):
+        return source.to_canonical(source.from_canonical(windows))
+    return apply
+
+
 def _placement(sigma_m: float):
     def apply(windows, observed, rng):
         return augment.misplace(windows, sigma_m, rng)
@@ -190,6 +200,8 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
         Change('body scale 1.15', _scale(1.15), scale=1.15, limit=BODY_LIMIT),
         Change('each bone +-15 %', _bones(0.15), limit=BODY_LIMIT),
         Change('joint placement (3 cm)', _placement(0.03)),
+        Change('COCO-17 keypoints (pelvis, spine, neck built on the hip-shoulder line)',
+               _keypoints('coco17')),
         Change('jitter 15 mm (history)', _jitter(0.015), input_only=True, kind='noise',
                limit=BODY_LIMIT),
         Change('30 Hz input, 5 ms stamp jitter', _tracker(30.0, 0.005), input_only=True,

@@ -22,8 +22,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from symlabel_ros.resample import DT
 from symlabel_ros.ros import marker_cdr
-from symlabel_ros.skeleton import JOINT_INDEX, JOINT_NAMES, K4ABT_JOINT_NAMES, NUM_JOINTS, \
-    SkeletonSource, SOURCES, TRACKER_LAYOUTS
+from symlabel_ros.skeleton import JOINT_NAMES, NUM_JOINTS, SkeletonSource, SOURCES, \
+    TRACKER_LAYOUTS
 
 K4A = SOURCES['k4abt']
 K4A_ID_STRIDE = 100  # marker id = body_id * 100 + joint index (Azure Kinect ROS driver)
@@ -46,26 +46,8 @@ _POINT_FIELD_TYPES = {
 }
 _NUMPY_TYPES = {code: dtype for dtype, code in _POINT_FIELD_TYPES.items()}
 
-# Joints k4abt has and the canonical skeleton lacks sit at their nearest canonical joint.
-_K4A_NEAREST = {
-    'CLAVICLE_LEFT': 'neck', 'HAND_LEFT': 'l_wrist', 'HANDTIP_LEFT': 'l_wrist',
-    'THUMB_LEFT': 'l_wrist', 'CLAVICLE_RIGHT': 'neck', 'HAND_RIGHT': 'r_wrist',
-    'HANDTIP_RIGHT': 'r_wrist', 'THUMB_RIGHT': 'r_wrist', 'FOOT_LEFT': 'l_ankle',
-    'FOOT_RIGHT': 'r_ankle', 'NOSE': 'head', 'EYE_LEFT': 'head', 'EAR_LEFT': 'head',
-    'EYE_RIGHT': 'head', 'EAR_RIGHT': 'head',
-}
-
-
-def _k4a_from_canonical() -> np.ndarray:
-    """Canonical joint index for each of the 32 k4abt joints."""
-    index = [JOINT_INDEX[_K4A_NEAREST[name]] if name in _K4A_NEAREST else None
-             for name in K4ABT_JOINT_NAMES]
-    for canonical, k4a in enumerate(K4A.table):
-        index[k4a] = canonical
-    return np.array(index)
-
-
-K4A_FROM_CANONICAL = _k4a_from_canonical()
+# The canonical joint each k4abt joint is drawn from (joints the canonical lacks: nearest).
+K4A_FROM_CANONICAL = K4A.canonical_of_joint
 
 
 @dataclass
@@ -262,11 +244,15 @@ def diagnostics(header: Header, name: str, level: bytes, message: str,
 # --- skeleton messages from canonical joints (replay tool, tests) -----------------------
 
 def k4a_markers(header: Header, bodies: Mapping[int, np.ndarray],
-                lifetime: float = 0.25) -> MarkerArray:
-    """Build an Azure Kinect body_tracking_data MarkerArray of canonical [17, 3] bodies."""
+                lifetime: float = 0.25, layout: SkeletonSource = K4A) -> MarkerArray:
+    """
+    Build an Azure Kinect body_tracking_data MarkerArray of canonical [17, 3] bodies.
+
+    ``layout``: another tracker's joints in the same id scheme (``from_canonical``).
+    """
     markers = []
     for body, joints in bodies.items():
-        k4a = np.asarray(joints, dtype=float)[K4A_FROM_CANONICAL]
+        k4a = layout.from_canonical(np.asarray(joints, dtype=float))
         markers.extend(
             Marker(header=header, id=body * K4A_ID_STRIDE + j, type=Marker.SPHERE,
                    action=Marker.ADD, pose=Pose(position=Point(x=x, y=y, z=z)),
