@@ -17,7 +17,7 @@ from rclpy.time import Time
 from rosbags.rosbag2 import Reader
 from std_msgs.msg import String
 
-from symlabel_ros import data, dataset, metrics, report, up_axis
+from symlabel_ros import data, dataset, metrics, report, skeleton, up_axis
 from symlabel_ros.metrics import HORIZONS_MS
 from symlabel_ros.predictor import Predictor
 from symlabel_ros.ros import bag, messages, replay
@@ -363,6 +363,27 @@ def test_the_joint_layout_reaches_the_decoder(walking_bag, tmp_path, capsys):
                     '--joint-layout', 'zed18')
     assert code == 2 and 'nothing to forecast' in err
     assert 'wrong_joint_count' in err
+
+
+@pytest.mark.parametrize('fmt, layout', [('pose_array', 'coco17'), ('k4a_markers', 'zed38')])
+def test_a_recording_in_a_tracker_layout_is_forecast_in_it(fmt, layout, tmp_path, capsys):
+    """Made as that tracker's joints, analysed with its joint_layout: as good as canonical."""
+    plain, tracker = tmp_path / 'plain', tmp_path / layout
+    bag.make(data.DEMO_CLIP, plain, fmt, rate=30.0)
+    assert run(capsys, 'make', data.DEMO_CLIP, '--output', tracker, '--format', fmt,
+               '--rate', 30, '--joint-layout', layout)[0] == 0
+    topics, _ = read_back(tracker, {'/skeletons': replay.FORMATS[fmt]})
+    first = topics['/skeletons'][0][1]
+    count = len(first.poses) if fmt == 'pose_array' else len(first.markers)
+    assert count == skeleton.source(layout).num_joints
+    runs = {name: bag.analyze(source, tmp_path / f'{name}_out', fmt=fmt, stride=10,
+                              joint_layout=given)
+            for name, source, given in (('plain', plain, ''), ('tracker', tracker, layout))}
+    assert runs['tracker']['joint_layout'] == layout
+    errors = {name: np.array([r['mpjpe_mm'] for r in summary['mpjpe_mm']])
+              for name, summary in runs.items()}
+    print(layout, {name: e.round(1).tolist() for name, e in errors.items()})
+    assert np.all(errors['tracker'] <= 1.2 * errors['plain'] + 5.0)
 
 
 def test_wrong_topic_or_type_names_what_the_bag_has(walking_bag, tmp_path, capsys):

@@ -92,14 +92,16 @@ def stamp_ns(header) -> int:
 
 def make(clip, output, fmt: str, persons: int = 1, storage: str = 'mcap',
          rate: float = None, topic: str = '/skeletons', frame_id: str = 'world',
-         camera: bool = False) -> int:
+         camera: bool = False, joint_layout: str = '') -> int:
     """
     Write a CMU clip as a skeleton topic; return the number of messages.
 
     ``camera``: as an Azure Kinect's driver publishes it, in the optical frame of a
     depth camera 1.5 m up looking 6 degrees down (``up_axis.optical_view``).
+    ``joint_layout``: as that tracker's joints (the node's joint_layout).
     """
-    stream = ClipStream.from_clip(data.load_cmu_clip(clip), fmt, persons, rate)
+    stream = ClipStream.from_clip(data.load_cmu_clip(clip), fmt, persons, rate,
+                                  joint_layout=joint_layout)
     if camera:
         stream.joints, frame_id = optical_view(stream.joints), K4A_FRAME_ID
     with BagWriter(output, storage) as bag:
@@ -378,6 +380,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     maker.add_argument('--rate', type=float, help='resample to this many Hz '
                                                   "(default: the clip's own rate)")
     maker.add_argument('--topic', default='/skeletons', help='(default: /skeletons)')
+    maker.add_argument('--joint-layout', choices=TRACKER_LAYOUTS, default='',
+                       help="as that tracker's joints (analyze it with the same "
+                            '--joint-layout; default: k4abt markers, canonical poses)')
     maker.add_argument('--camera', action='store_true',
                        help=f'in the optical frame ({K4A_FRAME_ID}: z forward, y down) of a '
                             'depth camera 1.5 m up looking 6 degrees down, as the Azure '
@@ -432,7 +437,8 @@ def main(argv: Sequence[str] = None) -> int:
             if Path(args.output).exists():
                 raise BagError(f'{args.output} exists')
             count = make(args.clip, args.output, args.format, args.persons, args.storage,
-                         args.rate, args.topic, camera=args.camera)
+                         args.rate, args.topic, camera=args.camera,
+                         joint_layout=args.joint_layout)
             print(f'wrote {count} messages on {args.topic} to {args.output}')
         else:
             summary = analyze(args.bag, args.output, args.topic, args.input_format,

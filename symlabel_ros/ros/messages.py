@@ -139,7 +139,8 @@ def names_layout(joint_names: Sequence[str]) -> SkeletonSource:
     if missing:
         raise ValueError('joint_names must name each canonical joint exactly once; '
                          f'check: {", ".join(missing)}')
-    return SkeletonSource('joint_names', len(names), tuple(names.index(n) for n in JOINT_NAMES))
+    return SkeletonSource('joint_names', len(names), tuple(names.index(n) for n in JOINT_NAMES),
+                          tuple(names))
 
 
 def input_layout(input_format: str, joint_layout: str = '',
@@ -263,11 +264,18 @@ def k4a_markers(header: Header, bodies: Mapping[int, np.ndarray],
     return MarkerArray(markers=markers)
 
 
-def pose_array(header: Header, joints: np.ndarray,
-               joint_names: Sequence[str] = JOINT_NAMES) -> PoseArray:
-    """Build a PoseArray of canonical [17, 3] joints in the order of ``joint_names``."""
-    layout = names_layout(joint_names)
-    positions = np.zeros((layout.num_joints, 3))
-    positions[list(layout.table)] = joints
+def pose_array(header: Header, joints: np.ndarray, joint_names: Sequence[str] = JOINT_NAMES,
+               layout: SkeletonSource = None) -> PoseArray:
+    """
+    Build a PoseArray of canonical [17, 3] joints in the order of ``joint_names``.
+
+    ``layout``: a tracker's joints instead (``from_canonical``: its keypoints on the body).
+    """
+    if layout is None:
+        names = names_layout(joint_names)
+        positions = np.zeros((names.num_joints, 3))
+        positions[list(names.table)] = joints
+    else:
+        positions = layout.from_canonical(np.asarray(joints, dtype=float))
     return PoseArray(header=header, poses=[Pose(position=Point(x=x, y=y, z=z))
                                            for x, y, z in positions.tolist()])

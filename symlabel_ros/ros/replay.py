@@ -43,6 +43,7 @@ from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import resample
 from symlabel_ros.ros import messages
+from symlabel_ros.skeleton import TRACKER_LAYOUTS
 
 FORMATS = {'k4a_markers': MarkerArray, 'pose_array': PoseArray}
 
@@ -110,10 +111,12 @@ class ClipStream:
     joints: np.ndarray
     body_ids: Tuple[int, ...]
     fmt: str = 'k4a_markers'
+    joint_layout: str = ''     # a tracker's joints (the node's joint_layout), else the format's
 
     @classmethod
     def from_clip(cls, clip: mocap.Clip, fmt: str = 'k4a_markers', persons: int = 1,
-                  rate: float = None, spacing: float = PERSON_SPACING_M) -> 'ClipStream':
+                  rate: float = None, spacing: float = PERSON_SPACING_M,
+                  joint_layout: str = '') -> 'ClipStream':
         """Copy the clip ``spacing`` m apart in y, at its own rate or at ``rate``."""
         if persons_refusal(fmt, persons):
             raise ValueError(persons_refusal(fmt, persons))
@@ -123,8 +126,9 @@ class ClipStream:
             times, joints = segment.times, segment.joints
         offsets = np.zeros((persons, 3))
         offsets[:, 1] = spacing * np.arange(persons)
+        messages.input_layout(fmt, joint_layout)   # ValueError for an unknown layout
         return cls(times - times[0], joints[:, None] + offsets[None, :, None],
-                   tuple(range(FIRST_BODY_ID, FIRST_BODY_ID + persons)), fmt)
+                   tuple(range(FIRST_BODY_ID, FIRST_BODY_ID + persons)), fmt, joint_layout)
 
     @property
     def msg_type(self) -> type:
@@ -134,9 +138,10 @@ class ClipStream:
         """Frame ``index`` as a skeleton message stamped at ``stamp_ns``."""
         header = header_at(frame_id, stamp_ns)
         frame = self.joints[index]
+        layout = messages.input_layout(self.fmt, self.joint_layout)
         if self.fmt == 'pose_array':
-            return messages.pose_array(header, frame[0])
-        return messages.k4a_markers(header, dict(zip(self.body_ids, frame)))
+            return messages.pose_array(header, frame[0], layout=layout)
+        return messages.k4a_markers(header, dict(zip(self.body_ids, frame)), layout=layout)
 
 
 def persons_refusal(fmt: str, persons: int) -> str:
@@ -334,6 +339,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help='resample a clip to this many Hz (default: its own rate)')
     parser.add_argument('--persons', type=int, default=1,
                         help=f'copies of a clip, {PERSON_SPACING_M} m apart in y (default: 1)')
+    parser.add_argument('--joint-layout', choices=TRACKER_LAYOUTS, default='',
+                        help="a clip as that tracker's joints (the node's joint_layout; "
+                             'default: k4abt markers, canonical poses)')
     parser.add_argument('--loop', action='store_true', help='start over at the end')
     parser.add_argument('--clock', action='store_true',
                         help='also publish /clock with the (shifted) stamps')
@@ -354,7 +362,7 @@ def load_source(args: argparse.Namespace):
     if is_bag(path):
         return BagStream.read(path, args.topic)
     return ClipStream.from_clip(data.load_cmu_clip(path), args.format, args.persons,
-                                args.publish_rate)
+                                args.publish_rate, joint_layout=args.joint_layout)
 
 
 def main(argv: Sequence[str] = None) -> int:
