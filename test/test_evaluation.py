@@ -279,7 +279,7 @@ def test_robust_protocol_changes_one_thing_at_a_time(cmu_root, tmp_path, h36m_sk
     assert rc == 0
     report = json.loads(out.read_text())
     rows = report['changes']
-    assert list(rows)[0] == 'none' and len(rows) == 20
+    assert list(rows)[0] == 'none' and len(rows) == 21
     assert {row['kind'] for row in rows.values()} == {'none', 'frame', 'body', 'noise', 'idle',
                                                       'onset', 'rig'}
     plain = rows['none']['methods']['zero_velocity']

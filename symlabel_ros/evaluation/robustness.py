@@ -140,6 +140,15 @@ def _keypoints(layout: str):
     return apply
 
 
+def _pelvis_lower(metres: float):
+    """Lower the pelvis, as a tracker that puts it nearer the hips than CMU does."""
+    def apply(windows, observed, rng):
+        out = np.array(windows, dtype=float)
+        out[..., skeleton.JOINT_INDEX['pelvis'], 2] -= metres
+        return out
+    return apply
+
+
 def _placement(sigma_m: float):
     def apply(windows, observed, rng):
         return augment.misplace(windows, sigma_m, rng)
@@ -200,6 +209,8 @@ def transforms(h36m_skeleton: Optional[str] = None) -> Sequence[Change]:
         Change('body scale 1.15', _scale(1.15), scale=1.15, limit=BODY_LIMIT),
         Change('each bone +-15 %', _bones(0.15), limit=BODY_LIMIT),
         Change('joint placement (3 cm)', _placement(0.03)),
+        Change('pelvis 8 cm lower (a tracker that puts it nearer the hips)',
+               _pelvis_lower(0.08)),
         Change('COCO-17 keypoints (pelvis, spine, neck built on the hip-shoulder line)',
                _keypoints('coco17')),
         Change('jitter 15 mm (history)', _jitter(0.015), input_only=True, kind='noise',
