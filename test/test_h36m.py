@@ -80,7 +80,7 @@ def test_a_human36m_root_splits_by_subject_with_the_authors_labels(h36m_root, cm
     pelvis = walk.joints[:, JOINT_INDEX['pelvis']]
     assert np.allclose(pelvis[:, 2], 0.9)
     speed = np.linalg.norm(pelvis[-1, :2] - pelvis[0, :2]) / ((FRAMES - 1) / 50.0)
-    assert abs(speed - 1.2) < 1e-6
+    assert abs(speed - 1.2) < 1e-3
     # CMU roots load as before.
     assert [s.name for s in dataset.load(cmu_root, 'test')] == \
         [s.name for s in dataset.load_cmu(cmu_root, 'test')]

@@ -3,6 +3,7 @@
 """Message adapters and builders: k4a markers, PoseArray, forecast outputs, RViz markers."""
 
 from builtin_interfaces.msg import Duration
+import float32
 from geometry_msgs.msg import Point, Pose, PoseArray, Transform, Vector3
 import numpy as np
 import pytest
@@ -182,8 +183,9 @@ def test_a_tracker_layout_reads_poses_and_marker_ids_in_its_order():
         np.testing.assert_allclose(seen[sk.JOINT_INDEX[part]], joints[sk.JOINT_INDEX[part]])
     hips = joints[[sk.JOINT_INDEX['l_hip'], sk.JOINT_INDEX['r_hip']]].mean(0)
     shoulders = joints[[sk.JOINT_INDEX['l_shoulder'], sk.JOINT_INDEX['r_shoulder']]].mean(0)
-    np.testing.assert_allclose(seen[sk.JOINT_INDEX['pelvis']],   # on the torso line
-                               hips + sk.TORSO_FRACTIONS['pelvis'] * (shoulders - hips))
+    float32.assert_close(seen[sk.JOINT_INDEX['pelvis']],   # on the torso line
+                         hips + sk.TORSO_FRACTIONS['pelvis'] * (shoulders - hips),
+                         float32.tolerance(np.abs(joints).max(), 4), 'COCO-17 pelvis')
     # Markers with ids body_id * 100 + the ZED BODY_38 index; 38 and over are bad ids.
     zed = messages.input_layout('k4a_markers', 'zed38')
     knee = sk.ZED38_JOINT_NAMES.index('RIGHT_KNEE')

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The canonical skeleton and the source tables."""
 
+import float32
 import numpy as np
 import pytest
 
@@ -91,8 +92,9 @@ def test_a_body_placed_in_a_tracker_layout_comes_back_with_its_limbs(name):
         hips = body[:, [sk.JOINT_INDEX['l_hip'], sk.JOINT_INDEX['r_hip']]].mean(1)
         top = body[:, [sk.JOINT_INDEX['l_shoulder'], sk.JOINT_INDEX['r_shoulder']]].mean(1) \
             if name == 'coco17' else body[:, sk.JOINT_INDEX['neck']]
-        np.testing.assert_allclose(back[:, 0],
-                                   hips + sk.TORSO_FRACTIONS['pelvis'] * (top - hips))
+        expected = hips + sk.TORSO_FRACTIONS['pelvis'] * (top - hips)
+        float32.assert_close(back[:, 0], expected, float32.tolerance(np.abs(body).max(), 4),
+                             f'{name} pelvis')
     face = [j for j, n in enumerate(layout.joint_names) if 'EYE' in n.upper()]
     np.testing.assert_allclose(layout.from_canonical(body)[:, face],
                                body[:, [sk.JOINT_INDEX['head']] * len(face)])
@@ -124,8 +126,11 @@ def test_the_torso_fractions_are_the_reference_body_s(cmu_root):
     index = sk.JOINT_INDEX
     hips = joints[:, [index['l_hip'], index['r_hip']]].mean(1)
     line = joints[:, [index['l_shoulder'], index['r_shoulder']]].mean(1) - hips
+    length = np.median(np.linalg.norm(line, axis=-1))
     for joint, fraction in sk.TORSO_FRACTIONS.items():
         along = ((joints[:, index[joint]] - hips) * line).sum(-1) / (line * line).sum(-1)
+        print(f'{joint}: {np.median(along):.3f} of the hip-shoulder line, '
+              f'{np.median(along) * length:.3f} m above the mid-hip point')
         assert abs(np.median(along) - fraction) < 0.01, (joint, np.median(along))
 
 

@@ -114,12 +114,11 @@ def main(argv=None) -> int:
     try:
         sequences = dataset.load(args.data, args.split)
         evaluation = evaluate(sequences, protocol, methods, args.batch, args.warmup,
-                              skipped, log)
+                              skipped, log, scale_note(args.data))
     except (OSError, ValueError) as error:
         log(f'error: {error}')
         return 2
-    evaluation.report.update(data=str(args.data), split=args.split,
-                             scale=scale_note(args.data))
+    evaluation.report.update(data=str(args.data), split=args.split)
     if args.keep:
         try:
             kept = keep_methods(evaluation.report, json.loads(Path(args.keep).read_text()))
@@ -168,11 +167,11 @@ def _main_robust(args, methods, skipped, log) -> int:
     try:
         sequences = dataset.load(args.data, args.split)
         report = evaluate_robust(sequences, methods, args.batch, h36m, skipped, log,
-                                 args.draw)
+                                 args.draw, scale_note(args.data))
     except (OSError, ValueError) as error:
         log(f'error: {error}')
         return 2
-    report.update(data=str(args.data), split=args.split, scale=scale_note(args.data))
+    report.update(data=str(args.data), split=args.split)
     text = robust_markdown(report)
     print(text)
     if args.json:

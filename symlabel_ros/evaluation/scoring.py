@@ -182,13 +182,14 @@ def true_future_labels(method, sequences, test_set: TestSet) -> np.ndarray:
 
 def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
              methods: Dict[str, object], batch: int = 64, warmup=None,
-             skipped: Optional[Dict[str, str]] = None, log=None) -> Evaluation:
-    """Forecast every window with every method and score the forecasts."""
+             skipped: Optional[Dict[str, str]] = None, log=None,
+             scale: str = SCALE_NOTE) -> Evaluation:
+    """Forecast every window with every method and score the forecasts (``scale``: units)."""
     test_set = TestSet.build(sequences, protocol)
     report: Dict = {
         'protocol': protocol.name,
         'description': protocol.description,
-        'scale': SCALE_NOTE,
+        'scale': scale,
         'units': 'mm',
         'rate_hz': RATE_HZ,
         'observed_frames': protocol.observed_frames,
@@ -227,7 +228,7 @@ def evaluate(sequences: Sequence[dataset.Sequence50], protocol: Protocol,
 
 def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, object],
                     batch: int = 64, h36m_skeleton=None, skipped=None, log=None,
-                    draw: int = robustness.SEED) -> Dict:
+                    draw: int = robustness.SEED, scale: str = SCALE_NOTE) -> Dict:
     """Run the robust protocol: the strided windows under each change of robustness.py."""
     protocol = PROTOCOLS['robust']
     test_set = TestSet.build(sequences, dataclasses.replace(protocol, name='strided'))
@@ -249,7 +250,7 @@ def evaluate_robust(sequences: Sequence[dataset.Sequence50], methods: Dict[str, 
         'protocol': 'robust',
         'description': (PROTOCOLS['strided'].description
                         + ', one change at a time, then a whole rig at once'),
-        'scale': SCALE_NOTE, 'units': 'mm', 'rate_hz': RATE_HZ,
+        'scale': scale, 'units': 'mm', 'rate_hz': RATE_HZ,
         'horizons_ms': list(protocol.horizons_ms), 'windows': len(test_set.windows),
         'draw': draw,
         'windows_per_action': {a: int(np.sum(test_set.actions == a))

@@ -43,7 +43,7 @@ from symlabel_ros.dataset import PERSON_SPACING_M
 from symlabel_ros.progress import Progress
 from symlabel_ros.resample import resample
 from symlabel_ros.ros import messages
-from symlabel_ros.skeleton import TRACKER_LAYOUTS
+from symlabel_ros.skeleton import SkeletonSource, TRACKER_LAYOUTS
 
 FORMATS = {'k4a_markers': MarkerArray, 'pose_array': PoseArray}
 
@@ -111,7 +111,9 @@ class ClipStream:
     joints: np.ndarray
     body_ids: Tuple[int, ...]
     fmt: str = 'k4a_markers'
-    joint_layout: str = ''     # a tracker's joints (the node's joint_layout), else the format's
+    # The joints each message carries (``messages.input_layout``): k4abt markers, canonical
+    # poses, or a tracker's (the node's joint_layout).
+    layout: SkeletonSource = messages.K4A
 
     @classmethod
     def from_clip(cls, clip: mocap.Clip, fmt: str = 'k4a_markers', persons: int = 1,
@@ -126,9 +128,9 @@ class ClipStream:
             times, joints = segment.times, segment.joints
         offsets = np.zeros((persons, 3))
         offsets[:, 1] = spacing * np.arange(persons)
-        messages.input_layout(fmt, joint_layout)   # ValueError for an unknown layout
         return cls(times - times[0], joints[:, None] + offsets[None, :, None],
-                   tuple(range(FIRST_BODY_ID, FIRST_BODY_ID + persons)), fmt, joint_layout)
+                   tuple(range(FIRST_BODY_ID, FIRST_BODY_ID + persons)), fmt,
+                   messages.input_layout(fmt, joint_layout))
 
     @property
     def msg_type(self) -> type:
@@ -138,10 +140,10 @@ class ClipStream:
         """Frame ``index`` as a skeleton message stamped at ``stamp_ns``."""
         header = header_at(frame_id, stamp_ns)
         frame = self.joints[index]
-        layout = messages.input_layout(self.fmt, self.joint_layout)
         if self.fmt == 'pose_array':
-            return messages.pose_array(header, frame[0], layout=layout)
-        return messages.k4a_markers(header, dict(zip(self.body_ids, frame)), layout=layout)
+            return messages.pose_array(header, frame[0], layout=self.layout)
+        return messages.k4a_markers(header, dict(zip(self.body_ids, frame)),
+                                    layout=self.layout)
 
 
 def persons_refusal(fmt: str, persons: int) -> str:
